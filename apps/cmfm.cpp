@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -25,21 +27,57 @@ constexpr int kExitBadInput = 2;
 constexpr int kExitNumerical = 1;
 const char* kAxes[6] = {"x", "y", "z", "Rx", "Ry", "Rz"};
 
-// Stage messages on a terminal only (stderr), so that pipes and files stay clean.
+// Progress on a terminal only (stderr), so that pipes and files stay clean: a stage message for
+// short steps, a bar for steps that report their fraction (assembly), and a running count with the
+// elapsed time for steps of unknown length (eigensolver iterations).
 class Progress {
 public:
+  using Clock = std::chrono::steady_clock;
+
   Progress() : enabled_(isatty(STDERR_FILENO) != 0) {}
   void stage(const std::string& what) {
+    stage_ = what;
+    stage_start_ = Clock::now();
+    last_draw_ = {};
+    last_step_.clear();
     if (!enabled_) return;
     std::fprintf(stderr, "\r\033[K[cmfm] %s...", what.c_str());
     std::fflush(stderr);
+  }
+  /// For AssemblyOptions::progress and ModalOptions::progress; null when not on a terminal.
+  cmfm::ProgressCallback callback() {
+    if (!enabled_) return {};
+    return [this](const char* step, double done, double total) { draw(step, done, total); };
   }
   ~Progress() {
     if (enabled_) std::fprintf(stderr, "\r\033[K");
   }
 
 private:
+  void draw(const char* step, double done, double total) {
+    const Clock::time_point now = Clock::now();
+    // At most 10 redraws per second, but a new step is always shown.
+    if (step == last_step_ && now - last_draw_ < std::chrono::milliseconds(100)) return;
+    last_draw_ = now;
+    last_step_ = step;
+    const double elapsed = std::chrono::duration<double>(now - stage_start_).count();
+    if (total > 0) {
+      constexpr int width = 30;
+      const double fraction = std::clamp(done / total, 0.0, 1.0);
+      const int filled = static_cast<int>(fraction * width);
+      std::fprintf(stderr, "\r\033[K[cmfm] %s: %s [%s%s] %3.0f%% %.1f s", stage_.c_str(), step, std::string(filled, '#').c_str(),
+                   std::string(width - filled, '.').c_str(), 100 * fraction, elapsed);
+    } else if (done > 0) {
+      std::fprintf(stderr, "\r\033[K[cmfm] %s: %s, %.0f solves, %.1f s", stage_.c_str(), step, done, elapsed);
+    } else {
+      std::fprintf(stderr, "\r\033[K[cmfm] %s: %s..., %.1f s", stage_.c_str(), step, elapsed);
+    }
+    std::fflush(stderr);
+  }
+
   bool enabled_;
+  std::string stage_, last_step_;
+  Clock::time_point stage_start_ = Clock::now(), last_draw_;
 };
 
 struct Common {
@@ -91,7 +129,7 @@ std::pair<cmfm::ModelFile, cmfm::System> load_and_assemble(const Common& common,
   cmfm::ModelFile file = cmfm::load_model_file(common.model_path, load_options(common));
   print_warnings(file);
   progress.stage("assembling");
-  cmfm::System system = cmfm::assemble(file.model);
+  cmfm::System system = cmfm::assemble(file.model, {}, progress.callback());
   return {std::move(file), std::move(system)};
 }
 
@@ -152,7 +190,7 @@ int run_modes(const Common& common, int count, std::optional<double> flow) {
   options.mass_flow = flow ? *flow : file.operating_point.mass_flow;
   options.pressure = file.operating_point.pressure;
   progress.stage("solving for " + std::to_string(options.count) + " modes");
-  const cmfm::ModalBasis modes = cmfm::undamped_modes(system, options);
+  const cmfm::ModalBasis modes = cmfm::undamped_modes(system, options, progress.callback());
   // Effective modal mass per casing direction, as a share of the rigid-body mass / inertia.
   const Eigen::MatrixXd gamma = modes.shapes.transpose() * (system.mass.free * system.rigid_influence + Eigen::MatrixXd(system.mass.casing));
   const cmfm::Matrix6 rigid = rigid_mass(system);

@@ -2,20 +2,13 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
-#include <sstream>
 
 #include "cmfm/error.hpp"
+#include "format.hpp"
 
 namespace cmfm {
 
 namespace {
-
-std::string format(double value) {
-  std::ostringstream out;
-  out.precision(6);
-  out << value;
-  return out.str();
-}
 
 // Throws unless value is finite and > 0 (or >= 0 when zero_allowed).
 void require_positive(double value, const std::string& where, const std::string& what,
@@ -23,7 +16,7 @@ void require_positive(double value, const std::string& where, const std::string&
   const bool ok = std::isfinite(value) && (zero_allowed ? value >= 0 : value > 0);
   if (!ok) {
     throw InputError(where,
-                     what + " is " + format(value) + " " + unit + " but must be " +
+                     what + " is " + detail::format_number(value) + " " + unit + " but must be " +
                          (zero_allowed ? "zero or positive" : "positive") + " and finite",
                      "give a " + std::string(zero_allowed ? "non-negative" : "positive") +
                          " value in SI units");
@@ -45,7 +38,7 @@ Material Material::from_poisson(std::string name, double youngs_modulus, double 
                                 double density) {
   if (!(std::isfinite(poisson_ratio) && poisson_ratio > -1.0 && poisson_ratio < 0.5)) {
     throw InputError("material '" + name + "'",
-                     "Poisson's ratio is " + format(poisson_ratio) + " but must lie in (-1, 0.5)",
+                     "Poisson's ratio is " + detail::format_number(poisson_ratio) + " but must lie in (-1, 0.5)",
                      "give nu of the material (0.3 for steel)");
   }
   Material material{std::move(name), youngs_modulus, youngs_modulus / (2.0 * (1.0 + poisson_ratio)),
@@ -61,7 +54,7 @@ void Material::validate() const {
   require_positive(density, where, "density", "kg/m^3", true);
   const double nu = poisson_ratio();
   if (!(nu > -1.0 && nu < 0.5)) {
-    throw InputError(where, "E and G give Poisson's ratio nu = E / (2 G) - 1 = " + format(nu) + ", outside (-1, 0.5)",
+    throw InputError(where, "E and G give Poisson's ratio nu = E / (2 G) - 1 = " + detail::format_number(nu) + ", outside (-1, 0.5)",
                      "check E and G (for steel G is about E / 2.6)");
   }
 }
@@ -78,9 +71,9 @@ Section Section::circular_tube(std::string name, double outer_diameter, double w
   require_positive(wall, where, "wall thickness", "m");
   if (!(wall < 0.5 * outer_diameter)) {
     throw InputError(where,
-                     "wall " + format(wall) + " m is not less than half the outer diameter " +
-                         format(outer_diameter) + " m, so the bore would be " +
-                         format(outer_diameter - 2 * wall) + " m",
+                     "wall " + detail::format_number(wall) + " m is not less than half the outer diameter " +
+                         detail::format_number(outer_diameter) + " m, so the bore would be " +
+                         detail::format_number(outer_diameter - 2 * wall) + " m",
                      "make the wall thinner than D/2, or use circular_rod for a solid section");
   }
   const double bore = outer_diameter - 2.0 * wall;
@@ -149,7 +142,7 @@ void Section::validate() const {
   if (kind == Kind::circular_tube) {
     require_positive(outer_diameter, where, "outer diameter", "m");
     if (!(wall > 0 && wall <= 0.5 * outer_diameter)) {
-      throw InputError(where, "wall " + format(wall) + " m must be positive and at most half the outer diameter " + format(outer_diameter) + " m",
+      throw InputError(where, "wall " + detail::format_number(wall) + " m must be positive and at most half the outer diameter " + detail::format_number(outer_diameter) + " m",
                        "make the section with Section::circular_tube or circular_rod");
     }
   }
@@ -281,7 +274,7 @@ std::size_t Model::add_rigid_body(const RigidBody& body) {
   }
   const Eigen::SelfAdjointEigenSolver<Matrix3> principal(body.inertia);
   if (principal.eigenvalues().minCoeff() < -1e-12 * body.inertia.norm()) {
-    throw InputError(who, "inertia tensor has a negative principal moment " + format(principal.eigenvalues().minCoeff()) + " kg m^2",
+    throw InputError(who, "inertia tensor has a negative principal moment " + detail::format_number(principal.eigenvalues().minCoeff()) + " kg m^2",
                      "give a positive semi-definite inertia tensor about the centre of mass");
   }
   claim_element_name(body.name);
@@ -310,7 +303,7 @@ std::size_t Model::add_bushing(const Bushing& bushing) {
     const Eigen::SelfAdjointEigenSolver<Matrix6> spectrum(*matrix);
     if (spectrum.eigenvalues().minCoeff() < -1e-12 * scale) {
       throw InputError(who, std::string(what) + " matrix is not positive semi-definite (eigenvalue " +
-                                format(spectrum.eigenvalues().minCoeff()) + ")",
+                                detail::format_number(spectrum.eigenvalues().minCoeff()) + ")",
                        "give non-negative stiffness and damping values");
     }
   }

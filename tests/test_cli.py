@@ -466,3 +466,93 @@ def test_json_with_warnings_keeps_stdout_clean(cmfm, tmp_path):
         assert status == 0, err
         json.loads(out)
         assert "warning:" in err and LOCATION.search(err), err
+
+
+TWO_TUBES = """cmfm_model: 1
+materials:
+  steel: {E: 200e9, nu: 0.3, density: 7800}
+sections:
+  pipe: {outer_diameter: 6e-3, wall: 0.5e-3}
+fluids:
+  water: {density: 1000}
+tubes:
+  main:
+    section: pipe
+    material: steel
+    fluid: water
+    path: [[0, 0, 0], [0.2, 0, 0]]
+    max_element_length: 0.01
+    ends: {inlet: fixed, outlet: fixed}
+    points:
+      tee: {at: [0.1, 0, AT_Z]}
+  branch:
+    section: pipe
+    material: steel
+    fluid: water
+    path: [[0.1, 0, 0], [0.1, 0, 0.1]]
+    max_element_length: 0.01
+    ends: {inlet: main.tee, outlet: fixed}
+"""
+
+
+def test_tube_end_on_a_named_point_of_another_tube(cmfm, tmp_path):
+    """A branch starts on a named point of an earlier tube: one node, shared, no duplicate."""
+    path = tmp_path / "tee.yaml"
+    path.write_text(TWO_TUBES.replace("AT_Z", "0"))
+    status, out, err = run(cmfm, "check", path, "--json")
+    assert status == 0 and "warning" not in err, err
+    doc = json.loads(out)
+    # main: 21 nodes; branch: 11 nodes of which its inlet is main.tee (main.10).
+    assert doc["nodes"] == 21 + 10 and doc["tube_elements"] == 30, doc
+
+
+def test_at_point_off_the_mesh_warns_with_the_distance(cmfm, tmp_path):
+    """`at:` snaps to the nearest node: silent on a node, a warning with the distance off it."""
+    path = tmp_path / "tee.yaml"
+    # 2 mm above the centre line: main.tee snaps to main.10; the branch inlet (at z = 0) is then
+    # still at main.10's position, so the file stays valid.
+    path.write_text(TWO_TUBES.replace("AT_Z", "0.002"))
+    status, out, err = run(cmfm, "check", path)
+    assert status == 0, err
+    match = re.search(r"tee\.yaml:(\d+):(\d+): warning: (.*)", err)
+    assert match, err
+    line = path.read_text().splitlines()[int(match[1]) - 1]
+    assert line[int(match[2]) - 1:].startswith("[0.1, 0, 0.002]"), line
+    assert "snapped 0.002 m to node 'main.10'" in match[3] and "arc_length" in match[3], err
+    status, out, err = run(cmfm, "check", path, "--strict")
+    assert_bad_input(status, out, err, ["snapped 0.002 m", "--strict"])
+
+
+def test_tube_end_on_an_unknown_point(cmfm, tmp_path):
+    path = tmp_path / "tee.yaml"
+    path.write_text(TWO_TUBES.replace("AT_Z", "0").replace("inlet: main.tee", "inlet: main.tea"))
+    status, out, err = run(cmfm, "check", path)
+    assert_bad_input(status, out, err, ["'main.tea' is neither a node nor a named tube point", "did you mean 'main.tee'?"])
+    line = path.read_text().splitlines()[int(ERROR_LINE.match(err)["line"]) - 1]
+    assert "main.tea" in line
+
+
+def test_progress_on_a_terminal(cmfm):
+    """On a terminal, stderr shows the stages, the assembly bar and the eigensolver's solve count,
+    and ends with the line cleared; stdout keeps the table."""
+    import pty
+    leader, follower = pty.openpty()
+    process = subprocess.Popen([cmfm, "modes", str(ROOT / "examples" / "window_cmfm.yaml"), "--count", "4"],
+                               stdout=subprocess.PIPE, stderr=follower)
+    os.close(follower)
+    out, _ = process.communicate(timeout=120)
+    chunks = []
+    while True:
+        try:
+            chunk = os.read(leader, 65536)
+        except OSError:  # EIO: the terminal's other end is closed
+            break
+        if not chunk:
+            break
+        chunks.append(chunk)
+    os.close(leader)
+    err = b"".join(chunks).decode("utf-8", "replace")
+    assert process.returncode == 0, err
+    assert "undamped modes" in out.decode()
+    assert "[cmfm] assembling" in err and "[cmfm] solving for 4 modes: eigensolver, 1 solves" in err, err
+    assert err.endswith("\r\033[K"), repr(err[-40:])

@@ -15,6 +15,7 @@
 
 #include "cmfm/dof_map.hpp"
 #include "cmfm/model.hpp"
+#include "cmfm/progress.hpp"
 
 namespace cmfm {
 
@@ -68,7 +69,9 @@ struct System {
 /// of the model is tied to no support and not to the casing, or a free DOF has no stiffness
 /// (both name the nodes and directions), NumericalError when the static solve
 /// of the steady fluid load fails (a model that floats freely cannot carry it: support it, or use
-/// FluidForceModel::conventional).
-System assemble(const Model& model, const AssemblyOptions& options = {});
+/// FluidForceModel::conventional). The optional progress is called as elements are added
+/// ("elements", elements done, total) and before the static solve of the steady fluid load
+/// ("steady fluid load", 0, 0).
+System assemble(const Model& model, const AssemblyOptions& options = {}, const ProgressCallback& progress = {});
 
 }  // namespace cmfm

@@ -8,6 +8,7 @@
 #include "cmfm/material.hpp"
 #include "cmfm/matrix_market.hpp"
 #include "cmfm/modal.hpp"
+#include "cmfm/progress.hpp"
 #include "cmfm/model_file.hpp"
 #include "cmfm/model.hpp"
 #include "cmfm/section.hpp"

@@ -19,6 +19,7 @@
 #include <optional>
 
 #include "cmfm/assembly.hpp"
+#include "cmfm/progress.hpp"
 
 namespace cmfm {
 
@@ -63,7 +64,8 @@ void check_mechanisms(const System& system);
 /// Undamped modes. Throws InputError for a bad count or a non-finite option, NumericalError when
 /// the factorisation fails or the eigensolver does not converge (it reports how many of the
 /// requested modes converged), MechanismError when a supported model has a zero-energy mode
-/// (naming the nodes and directions that move) or a free one has more than six.
-ModalBasis undamped_modes(const System& system, const ModalOptions& options = {});
+/// (naming the nodes and directions that move) or a free one has more than six. The optional
+/// progress is called after each shift-invert solve ("eigensolver", solves done, 0).
+ModalBasis undamped_modes(const System& system, const ModalOptions& options = {}, const ProgressCallback& progress = {});
 
 }  // namespace cmfm

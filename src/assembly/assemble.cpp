@@ -343,7 +343,7 @@ SparseMatrix System::operating_stiffness(double mass_flow, double pressure) cons
   return k;
 }
 
-System assemble(const Model& model, const AssemblyOptions& options) {
+System assemble(const Model& model, const AssemblyOptions& options, const ProgressCallback& progress) {
   System system{DofMap(model), {}, {}, {}, {}, {}, {}, {}};
   const DofMap& dofs = system.dofs;
   if (options.check_mechanisms) check_connectivity(model, dofs);
@@ -364,7 +364,17 @@ System assemble(const Model& model, const AssemblyOptions& options) {
     assembler.add<2>(map, rotate(local.mass, lambda), mass, true);
     return std::make_pair(&local, lambda);
   };
-  for (const Beam& beam : model.beams()) add_beam(beam);
+  // Progress in elements (beams and tubes: nearly all the work), reported about 100 times.
+  const double element_count = static_cast<double>(model.beams().size() + model.tubes().size());
+  const std::size_t report_every = std::max<std::size_t>(1, model.beams().size() + model.tubes().size()) / 100 + 1;
+  std::size_t elements_done = 0;
+  auto element_done = [&] {
+    if (progress && ++elements_done % report_every == 0) progress("elements", static_cast<double>(elements_done), element_count);
+  };
+  for (const Beam& beam : model.beams()) {
+    add_beam(beam);
+    element_done();
+  }
 
   // Path ends of the tube network: a node where flow enters (leaves) but no tube leaves (enters).
   std::vector<int> inflow(nodes.size(), 0), outflow(nodes.size(), 0);
@@ -403,6 +413,7 @@ System assemble(const Model& model, const AssemblyOptions& options) {
     assembler.add_load<2>(map, per_flow_squared * unit_load, steady_flow_load);
     assembler.add_load<2>(map, per_pressure * unit_load, steady_pressure_load);
     steady_load_scale += (per_flow_squared + per_pressure) * unit_load.norm();
+    element_done();
   }
 
   for (const Truss& truss : model.trusses()) {
@@ -467,6 +478,7 @@ System assemble(const Model& model, const AssemblyOptions& options) {
   const bool has_steady_load =
       (steady_flow_load.norm() + steady_pressure_load.norm()) > 1e-12 * steady_load_scale;
   if (options.fluid_forces == FluidForceModel::combined && has_steady_load) {
+    if (progress) progress("steady fluid load", 0, 0);
     Eigen::CholmodDecomposition<SparseMatrix, Eigen::Lower> solver;
     solver.cholmod().print = 0;  // failure is reported below, with the DOFs that move
     solver.compute(system.stiffness.free);

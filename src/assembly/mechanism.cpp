@@ -6,17 +6,10 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "cmfm/error.hpp"
 
 namespace cmfm::detail {
-
-std::string scientific(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.3g", value);
-  return text;
-}
 
 double zero_eigenvalue_threshold(const SparseMatrix& stiffness, const SparseMatrix& mass) {
   // The round-off of a computed zero eigenvalue is about eps * cond(K - sigma M) ~ 1e-16 times
@@ -65,7 +58,7 @@ void check_zero_energy_modes(const SparseMatrix& mass, const DofMap& dofs, const
   std::string what = std::to_string(zero.size()) + " zero-frequency modes in a " +
                      (dofs.grounded() ? "supported model (a supported model must have none"
                                       : "free model (at most six are rigid-body modes") +
-                     "; zero means |omega^2| < " + scientific(threshold) + " rad^2/s^2)";
+                     "; zero means |omega^2| < " + format_number(threshold, 3) + " rad^2/s^2)";
   if (threshold > 1.0) {
     // The round-off level, not a real mechanism, may be the cause on a very fine mesh.
     what += " (or the mesh is so fine for its section that these modes are lost in round-off: the threshold grows "

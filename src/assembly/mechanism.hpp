@@ -8,16 +8,17 @@
 #include <Eigen/SparseCore>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "cmfm/assembly.hpp"
 #include "cmfm/dof_map.hpp"
 #include "cmfm/error.hpp"
+#include "../format.hpp"
 
 namespace cmfm::detail {
 
 using SparseMatrix = Eigen::SparseMatrix<double>;
 
-std::string scientific(double value);
 
 // y = (A - sigma B)^{-1} x for Spectra, by one sparse factorisation: CHOLMOD (supernodal where
 // it pays) when A - sigma B is positive definite, KLU (LGPL) LU otherwise.
@@ -25,7 +26,8 @@ class ShiftInvertOperator {
 public:
   using Scalar = double;
 
-  ShiftInvertOperator(const SparseMatrix& a, const SparseMatrix& b) : a_(a), b_(b) {}
+  ShiftInvertOperator(const SparseMatrix& a, const SparseMatrix& b, ProgressCallback progress = {})
+      : a_(a), b_(b), progress_(std::move(progress)) {}
 
   Eigen::Index rows() const { return a_.rows(); }
   Eigen::Index cols() const { return a_.cols(); }
@@ -40,7 +42,7 @@ public:
     lu_ = std::make_unique<Eigen::KLU<SparseMatrix>>();
     lu_->compute(shifted);
     if (lu_->info() != Eigen::Success) {
-      throw NumericalError("undamped modes", "K - sigma M is singular at the shift sigma = " + scientific(sigma) + " rad^2/s^2",
+      throw NumericalError("undamped modes", "K - sigma M is singular at the shift sigma = " + format_number(sigma, 3) + " rad^2/s^2",
                            "choose another shift (ModalOptions::shift), away from an eigenvalue");
     }
   }
@@ -54,6 +56,7 @@ public:
       y = lu_->solve(x);
     }
     ++operations_;
+    if (progress_) progress_("eigensolver", operations_, 0);
   }
 
   int operations() const { return operations_; }
@@ -61,6 +64,7 @@ public:
 private:
   const SparseMatrix& a_;
   const SparseMatrix& b_;
+  ProgressCallback progress_;
   std::unique_ptr<Eigen::CholmodDecomposition<SparseMatrix, Eigen::Lower>> cholesky_;
   std::unique_ptr<Eigen::KLU<SparseMatrix>> lu_;
   mutable int operations_ = 0;

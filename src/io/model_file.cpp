@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "cmfm/tube_path.hpp"
+#include "../format.hpp"
 
 namespace cmfm {
 
@@ -726,7 +727,7 @@ void Loader::build_tubes() {
         const Located end = child(e, keys[k]);
         ends[k] = text(end, what + " " + keys[k]);
         if (ends[k] != "casing" && ends[k] != "fixed" && ends[k] != "free") {
-          end_nodes[k] = reference(end, nodes_, "node");
+          end_nodes[k] = node_at(end, what + " " + keys[k]);
           const Vector3 tip = k == 0 ? discrete.points.front() : discrete.points.back();
           if ((result_.model.nodes()[*end_nodes[k]].position - tip).norm() > 1e-9 * std::max(1.0, tip.norm())) {
             fail(end, what + " " + keys[k] + " node '" + ends[k] + "' is not at the path's " + (k == 0 ? "first" : "last") + " point",
@@ -791,7 +792,13 @@ void Loader::build_tubes() {
         if ((discrete.points[i] - target).norm() < (discrete.points[best] - target).norm()) best = i;
       const double miss = (discrete.points[best] - target).norm();
       if (miss > path.max_element_length) {
-        fail(child(point, "at"), what + " point '" + point_name + "' is " + std::to_string(miss) + " m away from the tube", "give a point on the tube's centre line, or use arc_length");
+        fail(child(point, "at"), what + " point '" + point_name + "' is " + detail::format_number(miss) + " m away from the tube", "give a point on the tube's centre line, or use arc_length");
+      }
+      // Snapping moves the point; say so when it moves by more than round-off, since a sensor or
+      // an actuator placed there then acts elsewhere than the file says.
+      if (miss > 1e-9 * std::max(1.0, target.norm())) {
+        warn(child(point, "at"), what + " point '" + point_name + "' snapped " + detail::format_number(miss) +
+                                     " m to node '" + name + "." + std::to_string(best) + "'; use arc_length to place a node exactly there");
       }
       result_.named_points[name + "." + point_name] = path_nodes[best];
     }

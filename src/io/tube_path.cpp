@@ -2,20 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include "cmfm/error.hpp"
+#include "../format.hpp"
 
 namespace cmfm {
 
 namespace {
-
-std::string number(double value) {
-  std::ostringstream out;
-  out.precision(6);
-  out << value;
-  return out.str();
-}
 
 // A straight piece or a circular arc of the centre line, from arc length begin to end.
 struct Piece {
@@ -55,7 +48,7 @@ double segment_distance(const Vector3& p0, const Vector3& p1, const Vector3& q0,
 int element_count(double length, double max_length, const std::string& who) {
   const double count = std::ceil(length / max_length - 1e-9);
   if (!(count <= 2e6)) {
-    throw InputError(who, "would need " + number(count) + " elements of at most " + number(max_length) + " m (limit 2e6)",
+    throw InputError(who, "would need " + detail::format_number(count) + " elements of at most " + detail::format_number(max_length) + " m (limit 2e6)",
                      "choose a larger max_element_length");
   }
   return std::max(1, static_cast<int>(count));
@@ -93,7 +86,7 @@ DiscretisedPath discretise(const TubePath& path, const std::string& name, double
     turn[k] = std::acos(std::clamp(in.dot(out), -1.0, 1.0));
     const double radius = path.bend_radii[k];
     if (!(radius >= 0) || !std::isfinite(radius)) {
-      throw InputError(who, "bend radius at corner " + std::to_string(k + 1) + " is " + number(radius),
+      throw InputError(who, "bend radius at corner " + std::to_string(k + 1) + " is " + detail::format_number(radius),
                        "give a bend radius of zero (sharp kink) or more");
     }
     if (turn[k] > M_PI - 1e-9) {
@@ -106,8 +99,8 @@ DiscretisedPath discretise(const TubePath& path, const std::string& name, double
     const double length = (c[i + 1] - c[i]).norm();
     const double used = (i >= 1 ? setback[i - 1] : 0.0) + (i < corners ? setback[i] : 0.0);
     if (used > length * (1 + 1e-12)) {
-      throw InputError(who, "the bend radii at the ends of segment " + std::to_string(i + 1) + " need " + number(used) +
-                                " m of it, but it is only " + number(length) + " m long",
+      throw InputError(who, "the bend radii at the ends of segment " + std::to_string(i + 1) + " need " + detail::format_number(used) +
+                                " m of it, but it is only " + detail::format_number(length) + " m long",
                        "make the bend radius smaller or the segment longer");
     }
   }
@@ -116,7 +109,7 @@ DiscretisedPath discretise(const TubePath& path, const std::string& name, double
     for (std::size_t j = i + 2; j + 1 < c.size(); ++j) {
       if (segment_distance(c[i], c[i + 1], c[j], c[j + 1]) < clearance) {
         throw InputError(who, "segments " + std::to_string(i + 1) + " and " + std::to_string(j + 1) +
-                                  " come closer than " + number(clearance) + " m: the path intersects itself",
+                                  " come closer than " + detail::format_number(clearance) + " m: the path intersects itself",
                          "move the points so that the tube does not cross itself");
       }
     }
@@ -163,8 +156,8 @@ DiscretisedPath discretise(const TubePath& path, const std::string& name, double
   out.length = s;
   for (double station : path.stations) {
     if (!(station >= 0 && station <= out.length * (1 + 1e-12))) {
-      throw InputError(who, "a point at arc length " + number(station) + " m lies outside the path (length " +
-                                number(out.length) + " m)",
+      throw InputError(who, "a point at arc length " + detail::format_number(station) + " m lies outside the path (length " +
+                                detail::format_number(out.length) + " m)",
                        "give an arc length between 0 and the path length");
     }
   }

@@ -22,7 +22,7 @@ double ModalBasis::omega(int i) const {
 
 double ModalBasis::frequency_hz(int i) const { return omega(i) / (2.0 * M_PI); }
 
-using detail::scientific;
+using detail::format_number;
 using detail::ShiftInvertOperator;
 
 double default_zero_eigenvalue(const System& system) {
@@ -35,7 +35,7 @@ void check_mechanisms(const System& system) {
   if (options.count >= 1) undamped_modes(system, options);
 }
 
-ModalBasis undamped_modes(const System& system, const ModalOptions& options) {
+ModalBasis undamped_modes(const System& system, const ModalOptions& options, const ProgressCallback& progress) {
   const long n = static_cast<long>(system.size());
   if (options.count < 1 || options.count >= n) {
     throw InputError("undamped modes", "asked for " + std::to_string(options.count) + " modes of a model with " +
@@ -63,7 +63,7 @@ ModalBasis undamped_modes(const System& system, const ModalOptions& options) {
   }
   const SparseMatrix& mass = system.mass.free;
 
-  ShiftInvertOperator op(stiffness, mass);
+  ShiftInvertOperator op(stiffness, mass, progress);
   Spectra::SparseSymMatProd<double> mass_op(mass);
   const long ncv = std::min<long>(n, std::max<long>(2 * options.count + 1, 20));
   Spectra::SymGEigsShiftSolver<ShiftInvertOperator, Spectra::SparseSymMatProd<double>, Spectra::GEigsMode::ShiftInvert>
@@ -75,7 +75,7 @@ ModalBasis undamped_modes(const System& system, const ModalOptions& options) {
     throw NumericalError("undamped modes",
                          "the eigensolver did not converge: " + std::to_string(converged) + " of " +
                              std::to_string(options.count) + " modes met the tolerance " +
-                             scientific(options.tolerance) + " after " + std::to_string(solver.num_iterations()) +
+                             format_number(options.tolerance, 3) + " after " + std::to_string(solver.num_iterations()) +
                              " restarts",
                          "raise ModalOptions::max_iterations, loosen the tolerance, or move the shift nearer the wanted modes");
   }
