@@ -5,9 +5,9 @@
 //   cmfm export MODEL --matrices DIR [--format mtx] [--json]
 //
 // Exit status: 0 success, 2 bad input (with file:line:column), 1 numerical failure.
+#include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -31,7 +31,7 @@ const char* kAxes[6] = {"x", "y", "z", "Rx", "Ry", "Rz"};
 // short steps, a bar for steps that report their fraction (assembly), and a running count with the
 // elapsed time for steps of unknown length (eigensolver iterations).
 class Progress {
-public:
+ public:
   using Clock = std::chrono::steady_clock;
 
   Progress() : enabled_(isatty(STDERR_FILENO) != 0) {}
@@ -40,24 +40,28 @@ public:
     stage_start_ = Clock::now();
     last_draw_ = {};
     last_step_.clear();
-    if (!enabled_) return;
+    if (!enabled_)
+      return;
     std::fprintf(stderr, "\r\033[K[cmfm] %s...", what.c_str());
     std::fflush(stderr);
   }
   /// For AssemblyOptions::progress and ModalOptions::progress; null when not on a terminal.
   cmfm::ProgressCallback callback() {
-    if (!enabled_) return {};
+    if (!enabled_)
+      return {};
     return [this](const char* step, double done, double total) { draw(step, done, total); };
   }
   ~Progress() {
-    if (enabled_) std::fprintf(stderr, "\r\033[K");
+    if (enabled_)
+      std::fprintf(stderr, "\r\033[K");
   }
 
-private:
+ private:
   void draw(const char* step, double done, double total) {
     const Clock::time_point now = Clock::now();
     // At most 10 redraws per second, but a new step is always shown.
-    if (step == last_step_ && now - last_draw_ < std::chrono::milliseconds(100)) return;
+    if (step == last_step_ && now - last_draw_ < std::chrono::milliseconds(100))
+      return;
     last_draw_ = now;
     last_step_ = step;
     const double elapsed = std::chrono::duration<double>(now - stage_start_).count();
@@ -65,8 +69,9 @@ private:
       constexpr int width = 30;
       const double fraction = std::clamp(done / total, 0.0, 1.0);
       const int filled = static_cast<int>(fraction * width);
-      std::fprintf(stderr, "\r\033[K[cmfm] %s: %s [%s%s] %3.0f%% %.1f s", stage_.c_str(), step, std::string(filled, '#').c_str(),
-                   std::string(width - filled, '.').c_str(), 100 * fraction, elapsed);
+      std::fprintf(stderr, "\r\033[K[cmfm] %s: %s [%s%s] %3.0f%% %.1f s", stage_.c_str(), step,
+                   std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(), 100 * fraction,
+                   elapsed);
     } else if (done > 0) {
       std::fprintf(stderr, "\r\033[K[cmfm] %s: %s, %.0f solves, %.1f s", stage_.c_str(), step, done, elapsed);
     } else {
@@ -99,7 +104,8 @@ cmfm::LoadOptions load_options(const Common& common) {
     char* end = nullptr;
     const double number = std::strtod(value.c_str(), &end);
     if (value.empty() || *end != '\0' || !std::isfinite(number)) {
-      throw cmfm::InputError("--set " + setting, "'" + value + "' is not a finite number", "give a number in SI units");
+      throw cmfm::InputError("--set " + setting, "'" + value + "' is not a finite number",
+                             "give a number in SI units");
     }
     options.parameter_overrides[setting.substr(0, equals)] = number;
   }
@@ -144,24 +150,28 @@ int run_check(const Common& common) {
     low = low.cwiseMin(node.position);
     high = high.cwiseMax(node.position);
   }
-  const std::size_t elements = model.beams().size() + model.tubes().size() + model.trusses().size() + model.bushings().size() +
-                               model.rigid_bodies().size() + model.rigid_links().size();
+  const std::size_t elements = model.beams().size() + model.tubes().size() + model.trusses().size() +
+                               model.bushings().size() + model.rigid_bodies().size() +
+                               model.rigid_links().size();
   const double fluid = model.fluid_mass();
   const double total_mass = model.structural_mass() + fluid;
-  json out{{"model", common.model_path},
-           {"nodes", model.nodes().size()},
-           {"elements", elements},
-           {"tube_elements", model.tubes().size()},
-           {"dofs", system.size()},
-           {"total_mass_kg", total_mass},
-           {"fluid_mass_kg", fluid},
-           {"bounding_box_m", {{"min", {low.x(), low.y(), low.z()}}, {"max", {high.x(), high.y(), high.z()}}}},
-           {"mass_flow_kg_s", file.operating_point.mass_flow},
-           {"pressure_pa", file.operating_point.pressure},
-           {"warnings", file.warnings.size()}};
+  json out{
+      {"model", common.model_path},
+      {"nodes", model.nodes().size()},
+      {"elements", elements},
+      {"tube_elements", model.tubes().size()},
+      {"dofs", system.size()},
+      {"total_mass_kg", total_mass},
+      {"fluid_mass_kg", fluid},
+      {"bounding_box_m", {{"min", {low.x(), low.y(), low.z()}}, {"max", {high.x(), high.y(), high.z()}}}},
+      {"mass_flow_kg_s", file.operating_point.mass_flow},
+      {"pressure_pa", file.operating_point.pressure},
+      {"warnings", file.warnings.size()}};
   json actuators = json::array(), sensors = json::array();
-  for (const auto& a : model.actuators()) actuators.push_back(a.name);
-  for (const auto& s : model.sensors()) sensors.push_back(s.name);
+  for (const auto& a : model.actuators())
+    actuators.push_back(a.name);
+  for (const auto& s : model.sensors())
+    sensors.push_back(s.name);
   out["actuators"] = actuators;
   out["sensors"] = sensors;
   progress.stage("done");
@@ -170,11 +180,11 @@ int run_check(const Common& common) {
     return 0;
   }
   std::printf("%s: valid\n", common.model_path.c_str());
-  std::printf("  nodes %zu, elements %zu (%zu tube elements), free DOFs %zu\n", model.nodes().size(), elements,
-              model.tubes().size(), system.size());
+  std::printf("  nodes %zu, elements %zu (%zu tube elements), free DOFs %zu\n", model.nodes().size(),
+              elements, model.tubes().size(), system.size());
   std::printf("  total mass %.6g kg, of which fluid %.6g kg\n", total_mass, fluid);
-  std::printf("  bounding box [%.6g, %.6g, %.6g] to [%.6g, %.6g, %.6g] m\n", low.x(), low.y(), low.z(), high.x(), high.y(),
-              high.z());
+  std::printf("  bounding box [%.6g, %.6g, %.6g] to [%.6g, %.6g, %.6g] m\n", low.x(), low.y(), low.z(),
+              high.x(), high.y(), high.z());
   std::printf("  operating point: mass flow %.6g kg/s, pressure %.6g Pa\n", file.operating_point.mass_flow,
               file.operating_point.pressure);
   std::printf("  actuators: %s\n", actuators.empty() ? "none" : actuators.dump().c_str());
@@ -192,7 +202,8 @@ int run_modes(const Common& common, int count, std::optional<double> flow) {
   progress.stage("solving for " + std::to_string(options.count) + " modes");
   const cmfm::ModalBasis modes = cmfm::undamped_modes(system, options, progress.callback());
   // Effective modal mass per casing direction, as a share of the rigid-body mass / inertia.
-  const Eigen::MatrixXd gamma = modes.shapes.transpose() * (system.mass.free * system.rigid_influence + Eigen::MatrixXd(system.mass.casing));
+  const Eigen::MatrixXd gamma = modes.shapes.transpose() * (system.mass.free * system.rigid_influence +
+                                                            Eigen::MatrixXd(system.mass.casing));
   const cmfm::Matrix6 rigid = rigid_mass(system);
   json list = json::array();
   for (int i = 0; i < modes.count(); ++i) {
@@ -217,34 +228,50 @@ int run_modes(const Common& common, int count, std::optional<double> flow) {
   }
   progress.stage("done");
   if (common.json) {
-    std::cout << json{{"model", common.model_path}, {"mass_flow_kg_s", options.mass_flow}, {"pressure_pa", options.pressure}, {"modes", list}}.dump(2) << "\n";
+    std::cout << json{{"model", common.model_path},
+                      {"mass_flow_kg_s", options.mass_flow},
+                      {"pressure_pa", options.pressure},
+                      {"modes", list}}
+                     .dump(2)
+              << "\n";
     return 0;
   }
-  std::printf("%s: %d undamped modes at mass flow %.6g kg/s, pressure %.6g Pa\n", common.model_path.c_str(), modes.count(),
-              options.mass_flow, options.pressure);
-  std::printf("%5s %14s  %-9s %s\n", "mode", "f [Hz]", "dominant", "effective modal mass [kg] / inertia [kg m^2] for x y z Rx Ry Rz");
+  std::printf("%s: %d undamped modes at mass flow %.6g kg/s, pressure %.6g Pa\n", common.model_path.c_str(),
+              modes.count(), options.mass_flow, options.pressure);
+  std::printf("%5s %14s  %-9s %s\n", "mode", "f [Hz]", "dominant",
+              "effective modal mass [kg] / inertia [kg m^2] for x y z Rx Ry Rz");
   for (const auto& mode : list) {
     std::printf("%5d %14.6f  %-4s %3.0f%% ", mode["index"].get<int>(), mode["frequency_hz"].get<double>(),
-                mode["dominant_direction"].get<std::string>().c_str(), 100 * mode["dominant_share"].get<double>());
-    for (const char* axis : kAxes) std::printf(" %10.3e", mode["effective_mass"][axis].get<double>());
+                mode["dominant_direction"].get<std::string>().c_str(),
+                100 * mode["dominant_share"].get<double>());
+    for (const char* axis : kAxes)
+      std::printf(" %10.3e", mode["effective_mass"][axis].get<double>());
     std::printf("\n");
   }
   return 0;
 }
 
 int run_export(const Common& common, const std::string& directory, const std::string& format) {
-  if (format != "mtx") throw cmfm::InputError("--format " + format, "is not a supported matrix format", "use --format mtx (MatrixMarket)");
+  if (format != "mtx")
+    throw cmfm::InputError("--format " + format, "is not a supported matrix format",
+                           "use --format mtx (MatrixMarket)");
   Progress progress;
   const auto [file, system] = load_and_assemble(common, progress);
   progress.stage("writing " + directory);
   cmfm::export_matrix_market(system, directory);
   progress.stage("done");
-  const json files = {"M.mtx", "D.mtx", "K.mtx", "C1.mtx", "N2.mtx", "Np.mtx", "M12.mtx", "D12.mtx", "K12.mtx",
-                      "C1_12.mtx", "N2_12.mtx", "Np_12.mtx", "R.mtx", "dofs.csv"};
+  const json files = {"M.mtx",   "D.mtx",   "K.mtx",     "C1.mtx",    "N2.mtx",    "Np.mtx", "M12.mtx",
+                      "D12.mtx", "K12.mtx", "C1_12.mtx", "N2_12.mtx", "Np_12.mtx", "R.mtx",  "dofs.csv"};
   if (common.json) {
-    std::cout << json{{"model", common.model_path}, {"directory", directory}, {"dofs", system.size()}, {"files", files}}.dump(2) << "\n";
+    std::cout << json{{"model", common.model_path},
+                      {"directory", directory},
+                      {"dofs", system.size()},
+                      {"files", files}}
+                     .dump(2)
+              << "\n";
   } else {
-    std::printf("%s: wrote %zu files (%zu DOFs) to %s\n", common.model_path.c_str(), files.size(), system.size(), directory.c_str());
+    std::printf("%s: wrote %zu files (%zu DOFs) to %s\n", common.model_path.c_str(), files.size(),
+                system.size(), directory.c_str());
   }
   return 0;
 }
@@ -282,8 +309,10 @@ int main(int argc, char** argv) {
     return status == 0 ? 0 : kExitBadInput;
   }
   try {
-    if (*check) return run_check(common);
-    if (*modes) return run_modes(common, count, flow);
+    if (*check)
+      return run_check(common);
+    if (*modes)
+      return run_modes(common, count, flow);
     return run_export(common, directory, format);
   } catch (const cmfm::MechanismError& error) {
     // A mechanism is bad input: point at the first node that moves.
@@ -299,7 +328,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: error: %s. %s\n", where.c_str(), error.problem().c_str(), error.fix().c_str());
     return kExitBadInput;
   } catch (const cmfm::ModelFileError& error) {
-    std::fprintf(stderr, "%s: error: %s. %s\n", error.where().c_str(), error.problem().c_str(), error.fix().c_str());
+    std::fprintf(stderr, "%s: error: %s. %s\n", error.where().c_str(), error.problem().c_str(),
+                 error.fix().c_str());
     return kExitBadInput;
   } catch (const cmfm::InputError& error) {
     // Library errors name an entity ("node 'n3'"): point at the node's definition when known.
@@ -313,8 +343,8 @@ int main(int argc, char** argv) {
       } catch (const cmfm::Error&) {
       }
     }
-    std::fprintf(stderr, "%s: error: %s%s. %s\n", where.c_str(), entity.empty() ? "" : (entity + ": ").c_str(),
-                 error.problem().c_str(), error.fix().c_str());
+    std::fprintf(stderr, "%s: error: %s%s. %s\n", where.c_str(),
+                 entity.empty() ? "" : (entity + ": ").c_str(), error.problem().c_str(), error.fix().c_str());
     return kExitBadInput;
   } catch (const cmfm::Error& error) {
     std::fprintf(stderr, "%s: numerical failure: %s\n", common.model_path.c_str(), error.what());

@@ -95,11 +95,12 @@ struct Options {
 };
 
 [[noreturn]] void usage(const std::string& problem) {
-  std::fprintf(stderr,
-               "cmfm_bench: %s\n"
-               "usage: cmfm_bench --family lattice|loop [--dofs D | --n N] [--elements E] [--loops K] [--modes K]\n"
-               "                  [--shift S] [--export DIR] [--breakdown] [--analyze-only]\n",
-               problem.c_str());
+  std::fprintf(
+      stderr,
+      "cmfm_bench: %s\n"
+      "usage: cmfm_bench --family lattice|loop [--dofs D | --n N] [--elements E] [--loops K] [--modes K]\n"
+      "                  [--shift S] [--export DIR] [--breakdown] [--analyze-only]\n",
+      problem.c_str());
   std::exit(2);
 }
 
@@ -108,13 +109,15 @@ Options parse(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage("missing value after " + arg);
+      if (i + 1 >= argc)
+        usage("missing value after " + arg);
       return argv[++i];
     };
     auto number = [&](const std::string& text) {
       char* end = nullptr;
       const double v = std::strtod(text.c_str(), &end);
-      if (end == text.c_str() || *end != '\0' || !std::isfinite(v)) usage("not a number: '" + text + "' for " + arg);
+      if (end == text.c_str() || *end != '\0' || !std::isfinite(v))
+        usage("not a number: '" + text + "' for " + arg);
       return v;
     };
     if (arg == "--family") {
@@ -143,12 +146,18 @@ Options parse(int argc, char** argv) {
       usage("unknown argument '" + arg + "'");
     }
   }
-  if (o.family != "lattice" && o.family != "loop") usage("--family must be lattice or loop");
-  if (o.family == "loop" && o.target_dofs <= 0) usage("the loop needs --dofs");
-  if (o.family == "lattice" && o.target_dofs <= 0 && o.lattice_n < 2) usage("the lattice needs --dofs or --n >= 2");
-  if (o.elements_per_member < 1) usage("--elements must be >= 1");
-  if (o.loops < 1) usage("--loops must be >= 1");
-  if (o.modes < 1) usage("--modes must be >= 1");
+  if (o.family != "lattice" && o.family != "loop")
+    usage("--family must be lattice or loop");
+  if (o.family == "loop" && o.target_dofs <= 0)
+    usage("the loop needs --dofs");
+  if (o.family == "lattice" && o.target_dofs <= 0 && o.lattice_n < 2)
+    usage("the lattice needs --dofs or --n >= 2");
+  if (o.elements_per_member < 1)
+    usage("--elements must be >= 1");
+  if (o.loops < 1)
+    usage("--loops must be >= 1");
+  if (o.modes < 1)
+    usage("--modes must be >= 1");
   return o;
 }
 
@@ -166,12 +175,16 @@ Materials add_materials(cmfm::Model& model) {
 
 // ---- lattice ------------------------------------------------------------------------------
 
-long lattice_dofs(long n, long e) { return 6 * n * n * (n - 1) * (3 * e - 2); }
+long lattice_dofs(long n, long e) {
+  return 6 * n * n * (n - 1) * (3 * e - 2);
+}
 
 int lattice_n_for(long target_dofs, int elements) {
   int best = 2;
   for (int n = 2; n < 400; ++n) {
-    if (std::abs(lattice_dofs(n, elements) - target_dofs) < std::abs(lattice_dofs(best, elements) - target_dofs)) best = n;
+    if (std::abs(lattice_dofs(n, elements) - target_dofs) <
+        std::abs(lattice_dofs(best, elements) - target_dofs))
+      best = n;
   }
   return best;
 }
@@ -189,10 +202,12 @@ Description build_lattice(cmfm::Model& model, int n, int e) {
   for (int k = 0; k < n; ++k)
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
-        const std::size_t id = model.add_node("n" + std::to_string(model.nodes().size()),
-                                              cmfm::Vector3(i * spacing.x(), j * spacing.y(), k * spacing.z()));
+        const std::size_t id =
+            model.add_node("n" + std::to_string(model.nodes().size()),
+                           cmfm::Vector3(i * spacing.x(), j * spacing.y(), k * spacing.z()));
         lattice[lattice_index(i, j, k)] = id;
-        if (k == 0) model.fix(id);  // the bottom face is clamped
+        if (k == 0)
+          model.fix(id);  // the bottom face is clamped
       }
   // A member from lattice node a to b in E elements; the orientation (local y) is z for the
   // members along x and y and x for the members along z: never parallel to the member.
@@ -202,8 +217,10 @@ Description build_lattice(cmfm::Model& model, int n, int e) {
     std::size_t previous = a;
     for (int s = 1; s <= e; ++s) {
       std::size_t next = b;
-      if (s < e) next = model.add_node("n" + std::to_string(model.nodes().size()), pa + (pb - pa) * (double(s) / e));
-      model.add_tube({"t" + std::to_string(elements++), {previous, next}, mat.tube, mat.steel, orientation}, mat.water);
+      if (s < e)
+        next = model.add_node("n" + std::to_string(model.nodes().size()), pa + (pb - pa) * (double(s) / e));
+      model.add_tube({"t" + std::to_string(elements++), {previous, next}, mat.tube, mat.steel, orientation},
+                     mat.water);
       previous = next;
     }
   };
@@ -211,9 +228,12 @@ Description build_lattice(cmfm::Model& model, int n, int e) {
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
         const std::size_t here = lattice[lattice_index(i, j, k)];
-        if (i + 1 < n) member(here, lattice[lattice_index(i + 1, j, k)], cmfm::Vector3::UnitZ());
-        if (j + 1 < n) member(here, lattice[lattice_index(i, j + 1, k)], cmfm::Vector3::UnitZ());
-        if (k + 1 < n) member(here, lattice[lattice_index(i, j, k + 1)], cmfm::Vector3::UnitX());
+        if (i + 1 < n)
+          member(here, lattice[lattice_index(i + 1, j, k)], cmfm::Vector3::UnitZ());
+        if (j + 1 < n)
+          member(here, lattice[lattice_index(i, j + 1, k)], cmfm::Vector3::UnitZ());
+        if (k + 1 < n)
+          member(here, lattice[lattice_index(i, j, k + 1)], cmfm::Vector3::UnitX());
       }
   std::ostringstream out;
   out << "\"n\":" << n << ",\"elements_per_member\":" << e << ",\"spacing_m\":[" << spacing.x() << ','
@@ -241,25 +261,33 @@ double add_window(cmfm::Model& model, const Materials& mat, long target_dofs, do
   const cmfm::Vector3 left_foot(-width / 2, y, 0), right_foot(width / 2, y, 0);
   const cmfm::Vector3 left_tangent(-width / 2, y, leg), right_tangent(width / 2, y, leg);
   const cmfm::Vector3 left_centre(-width / 2 + radius, y, leg), right_centre(width / 2 - radius, y, leg);
-  for (int i = 0; i < n_leg; ++i) points.push_back(left_foot + (left_tangent - left_foot) * (double(i) / n_leg));
+  for (int i = 0; i < n_leg; ++i)
+    points.push_back(left_foot + (left_tangent - left_foot) * (double(i) / n_leg));
   for (int i = 0; i < n_arc; ++i) {  // from pointing -x (angle pi) to pointing +z (angle pi/2)
     const double angle = M_PI - 0.5 * M_PI * i / n_arc;
     points.push_back(left_centre + radius * cmfm::Vector3(std::cos(angle), 0, std::sin(angle)));
   }
   const cmfm::Vector3 top_left(-width / 2 + radius, y, height), top_right(width / 2 - radius, y, height);
-  for (int i = 0; i < n_top; ++i) points.push_back(top_left + (top_right - top_left) * (double(i) / n_top));
+  for (int i = 0; i < n_top; ++i)
+    points.push_back(top_left + (top_right - top_left) * (double(i) / n_top));
   for (int i = 0; i < n_arc; ++i) {  // from +z (pi/2) to +x (0)
     const double angle = 0.5 * M_PI - 0.5 * M_PI * i / n_arc;
     points.push_back(right_centre + radius * cmfm::Vector3(std::cos(angle), 0, std::sin(angle)));
   }
-  for (int i = 0; i <= n_leg; ++i) points.push_back(right_tangent + (right_foot - right_tangent) * (double(i) / n_leg));
+  for (int i = 0; i <= n_leg; ++i)
+    points.push_back(right_tangent + (right_foot - right_tangent) * (double(i) / n_leg));
 
   std::vector<std::size_t> nodes;
   nodes.reserve(points.size());
-  for (const auto& p : points) nodes.push_back(model.add_node(prefix + "p" + std::to_string(nodes.size()), p));
+  for (const auto& p : points)
+    nodes.push_back(model.add_node(prefix + "p" + std::to_string(nodes.size()), p));
   for (std::size_t i = 0; i + 1 < nodes.size(); ++i) {
     // The orientation vector is normal to the window plane (y), never parallel to an element.
-    model.add_tube({prefix + "t" + std::to_string(i), {nodes[i], nodes[i + 1]}, mat.tube, mat.steel, cmfm::Vector3::UnitY()},
+    model.add_tube({prefix + "t" + std::to_string(i),
+                    {nodes[i], nodes[i + 1]},
+                    mat.tube,
+                    mat.steel,
+                    cmfm::Vector3::UnitY()},
                    mat.water);
   }
   elements += nodes.size() - 1;
@@ -274,7 +302,8 @@ Description build_loop(cmfm::Model& model, long target_dofs, int loops) {
   double element_length = 0;
   for (int k = 0; k < loops; ++k) {
     const std::string prefix = loops > 1 ? "w" + std::to_string(k) + "." : "";
-    element_length = add_window(model, mat, target_dofs / loops, 0.05 * k, 0.20 * (1 + 0.013 * k), prefix, elements);
+    element_length =
+        add_window(model, mat, target_dofs / loops, 0.05 * k, 0.20 * (1 + 0.013 * k), prefix, elements);
   }
   std::ostringstream out;
   out.precision(6);
@@ -287,14 +316,22 @@ Description build_loop(cmfm::Model& model, long target_dofs, int loops) {
 
 const char* ordering_name(int method) {
   switch (method) {
-    case CHOLMOD_NATURAL: return "natural";
-    case CHOLMOD_GIVEN: return "given";
-    case CHOLMOD_AMD: return "AMD";
-    case CHOLMOD_METIS: return "METIS";
-    case CHOLMOD_NESDIS: return "NESDIS";
-    case CHOLMOD_COLAMD: return "COLAMD";
-    case CHOLMOD_POSTORDERED: return "postordered";
-    default: return "?";
+    case CHOLMOD_NATURAL:
+      return "natural";
+    case CHOLMOD_GIVEN:
+      return "given";
+    case CHOLMOD_AMD:
+      return "AMD";
+    case CHOLMOD_METIS:
+      return "METIS";
+    case CHOLMOD_NESDIS:
+      return "NESDIS";
+    case CHOLMOD_COLAMD:
+      return "COLAMD";
+    case CHOLMOD_POSTORDERED:
+      return "postordered";
+    default:
+      return "?";
   }
 }
 
@@ -307,11 +344,13 @@ std::string analyze(Eigen::CholmodDecomposition<cmfm::SparseMatrix, Eigen::Lower
   cholesky.analyzePattern(shifted);
   out << "\"cholmod_analyze_s\":" << seconds_since(t);
   const cholmod_common& c = cholesky.cholmod();
-  const int selected = c.selected >= 0 && c.selected < CHOLMOD_MAXMETHODS ? c.method[c.selected].ordering : -1;
+  const int selected =
+      c.selected >= 0 && c.selected < CHOLMOD_MAXMETHODS ? c.method[c.selected].ordering : -1;
   out << ",\"cholmod_ordering\":\"" << ordering_name(selected) << "\",\"cholmod_lnz\":" << c.lnz
       << ",\"cholmod_flops\":" << c.fl;
   for (int m = 0; m < CHOLMOD_MAXMETHODS; ++m) {  // every ordering CHOLMOD tried
-    if (!(c.method[m].lnz > 0)) continue;
+    if (!(c.method[m].lnz > 0))
+      continue;
     out << ",\"cholmod_tried_" << ordering_name(c.method[m].ordering) << "_lnz\":" << c.method[m].lnz;
   }
   return out.str();
@@ -347,19 +386,22 @@ std::string breakdown(const cmfm::Model& model, const cmfm::System& system, cons
   t = Clock::now();
   cholesky.factorize(shifted);
   // CHOLMOD_AUTO (Eigen's default) goes supernodal when flops / nnz(L) >= supernodal_switch.
-  out << ",\"cholmod_factorize_s\":" << seconds_since(t) << ",\"cholmod_supernodal\":"
-      << (c.lnz > 0 && c.fl / c.lnz >= c.supernodal_switch ? "true" : "false");
+  out << ",\"cholmod_factorize_s\":" << seconds_since(t)
+      << ",\"cholmod_supernodal\":" << (c.lnz > 0 && c.fl / c.lnz >= c.supernodal_switch ? "true" : "false");
   std::mt19937 random(7);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   Eigen::VectorXd x(k.rows());
-  for (long i = 0; i < x.size(); ++i) x[i] = uniform(random);
+  for (long i = 0; i < x.size(); ++i)
+    x[i] = uniform(random);
   const int repeats = 5;
   Eigen::VectorXd y;
   t = Clock::now();
-  for (int r = 0; r < repeats; ++r) y = cholesky.solve(x);
+  for (int r = 0; r < repeats; ++r)
+    y = cholesky.solve(x);
   const double solve = seconds_since(t) / repeats;
   t = Clock::now();
-  for (int r = 0; r < repeats; ++r) y = m * x;
+  for (int r = 0; r < repeats; ++r)
+    y = m * x;
   const double product = seconds_since(t) / repeats;
   out << ",\"cholmod_solve_s\":" << solve << ",\"mass_product_s\":" << product
       << ",\"lanczos_operations\":" << modes.operations << ",\"lanczos_restarts\":" << modes.iterations
@@ -377,7 +419,8 @@ int main(int argc, char** argv) try {
   cmfm::Model model;
   Description description;
   if (options.family == "lattice") {
-    const int n = options.lattice_n >= 2 ? options.lattice_n : lattice_n_for(options.target_dofs, options.elements_per_member);
+    const int n = options.lattice_n >= 2 ? options.lattice_n
+                                         : lattice_n_for(options.target_dofs, options.elements_per_member);
     description = build_lattice(model, n, options.elements_per_member);
   } else {
     description = build_loop(model, options.target_dofs, options.loops);
@@ -394,10 +437,12 @@ int main(int argc, char** argv) try {
     const cmfm::SparseMatrix shifted = system.stiffness.free - options.shift * system.mass.free;
     Eigen::CholmodDecomposition<cmfm::SparseMatrix, Eigen::Lower> cholesky;
     const std::string analysis = analyze(cholesky, shifted);
-    std::printf("{\"tool\":\"cmfm\",\"family\":\"%s\",%s,\"dofs\":%zu,\"nnz\":%ld,\"build_s\":%g,"
-                "\"assembly_conventional_s\":%g,%s,\"peak_rss_mb\":%g}\n",
-                options.family.c_str(), description.text.c_str(), system.size(),
-                static_cast<long>(system.stiffness.free.nonZeros()), build_s, assembly_s, analysis.c_str(), peak_rss_mb());
+    std::printf(
+        "{\"tool\":\"cmfm\",\"family\":\"%s\",%s,\"dofs\":%zu,\"nnz\":%ld,\"build_s\":%g,"
+        "\"assembly_conventional_s\":%g,%s,\"peak_rss_mb\":%g}\n",
+        options.family.c_str(), description.text.c_str(), system.size(),
+        static_cast<long>(system.stiffness.free.nonZeros()), build_s, assembly_s, analysis.c_str(),
+        peak_rss_mb());
     return 0;
   }
 
@@ -424,7 +469,8 @@ int main(int argc, char** argv) try {
     export_s = seconds_since(start);
   }
   std::string details;
-  if (options.breakdown) details = breakdown(model, system, modes, options.shift);
+  if (options.breakdown)
+    details = breakdown(model, system, modes, options.shift);
 
   std::ostringstream out;
   out.precision(6);
@@ -432,12 +478,15 @@ int main(int argc, char** argv) try {
       << ",\"nodes\":" << model.nodes().size() << ",\"elements\":" << description.elements
       << ",\"dofs\":" << system.size() << ",\"nnz\":" << system.stiffness.free.nonZeros()
       << ",\"modes\":" << modes.count() << ",\"shift\":" << options.shift << ",\"build_s\":" << build_s
-      << ",\"assembly_s\":" << assembly_s << ",\"modes_s\":" << modes_s << ",\"build_cpu_s\":" << cpu_build - cpu_start
-      << ",\"assembly_cpu_s\":" << cpu_assembly - cpu_build << ",\"modes_cpu_s\":" << cpu_modes - cpu_assembly << ",\"rss_after_build_mb\":" << rss_build
+      << ",\"assembly_s\":" << assembly_s << ",\"modes_s\":" << modes_s
+      << ",\"build_cpu_s\":" << cpu_build - cpu_start << ",\"assembly_cpu_s\":" << cpu_assembly - cpu_build
+      << ",\"modes_cpu_s\":" << cpu_modes - cpu_assembly << ",\"rss_after_build_mb\":" << rss_build
       << ",\"rss_after_assembly_mb\":" << rss_assembly << ",\"peak_rss_mb\":" << rss_modes
       << ",\"lanczos_restarts\":" << modes.iterations << ",\"lanczos_operations\":" << modes.operations;
-  if (export_s >= 0) out << ",\"export_s\":" << export_s << ",\"export_dir\":\"" << options.export_dir << "\"";
-  if (!details.empty()) out << "," << details;
+  if (export_s >= 0)
+    out << ",\"export_s\":" << export_s << ",\"export_dir\":\"" << options.export_dir << "\"";
+  if (!details.empty())
+    out << "," << details;
   out << ",\"frequencies_hz\":[";
   char buffer[32];
   for (int i = 0; i < modes.count(); ++i) {

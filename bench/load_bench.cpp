@@ -44,9 +44,11 @@ int main(int argc, char** argv) {
   const auto t2 = clock::now();
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
-  std::printf("{\"legs\": %d, \"nodes\": %zu, \"dofs\": %zu, \"load_s\": %.3f, \"assemble_s\": %.3f, \"peak_rss_mb\": %.0f}\n",
-              legs, file.model.nodes().size(), system.size(), std::chrono::duration<double>(t1 - t0).count(),
-              std::chrono::duration<double>(t2 - t1).count(), usage.ru_maxrss / 1024.0);
+  std::printf(
+      "{\"legs\": %d, \"nodes\": %zu, \"dofs\": %zu, \"load_s\": %.3f, \"assemble_s\": %.3f, "
+      "\"peak_rss_mb\": %.0f}\n",
+      legs, file.model.nodes().size(), system.size(), std::chrono::duration<double>(t1 - t0).count(),
+      std::chrono::duration<double>(t2 - t1).count(), usage.ru_maxrss / 1024.0);
   std::filesystem::remove(path);
   return 0;
 }

@@ -36,7 +36,8 @@ std::vector<cmfm::Vector3> rounded_polyline(const std::vector<cmfm::Vector3>& co
   auto straight_to = [&](const cmfm::Vector3& end) {
     const cmfm::Vector3 start = points.back();
     const int pieces = std::max(1, static_cast<int>(std::ceil((end - start).norm() / max_length)));
-    for (int i = 1; i <= pieces; ++i) points.push_back(start + (end - start) * (double(i) / pieces));
+    for (int i = 1; i <= pieces; ++i)
+      points.push_back(start + (end - start) * (double(i) / pieces));
   };
   for (std::size_t k = 1; k + 1 < corners.size(); ++k) {
     const cmfm::Vector3 in = (corners[k] - corners[k - 1]).normalized();
@@ -70,15 +71,16 @@ int main(int argc, char** argv) try {
 
   // 2. The window: legs 0.20 m high, 0.25 m wide, corner radius 30 mm, elements <= 5 mm.
   const double width = 0.25, height = 0.20;
-  const auto points = rounded_polyline({{-width / 2, 0, 0}, {-width / 2, 0, height}, {width / 2, 0, height},
-                                        {width / 2, 0, 0}},
-                                       0.03, 5e-3, 8);
+  const auto points = rounded_polyline(
+      {{-width / 2, 0, 0}, {-width / 2, 0, height}, {width / 2, 0, height}, {width / 2, 0, 0}}, 0.03, 5e-3,
+      8);
   std::vector<std::size_t> nodes;
-  for (std::size_t i = 0; i < points.size(); ++i) nodes.push_back(model.add_node("p" + std::to_string(i), points[i]));
+  for (std::size_t i = 0; i < points.size(); ++i)
+    nodes.push_back(model.add_node("p" + std::to_string(i), points[i]));
   for (std::size_t i = 0; i + 1 < nodes.size(); ++i) {
     // The orientation vector y is normal to the window plane, never parallel to an element.
-    model.add_tube({"t" + std::to_string(i), {nodes[i], nodes[i + 1]}, section, steel, cmfm::Vector3::UnitY()},
-                   water);
+    model.add_tube(
+        {"t" + std::to_string(i), {nodes[i], nodes[i + 1]}, section, steel, cmfm::Vector3::UnitY()}, water);
   }
 
   // 3. Both feet clamped to the casing; casing rotations are taken about the origin.
@@ -94,14 +96,16 @@ int main(int argc, char** argv) try {
 
   // 5. Effective modal mass per casing direction: Gamma = V^T (M11 R + M12).
   const Eigen::MatrixXd participation =
-      modes.shapes.transpose() * (system.mass.free * system.rigid_influence + Eigen::MatrixXd(system.mass.casing));
-  std::printf("window tube: %zu nodes, %zu free DOFs, %zu tube elements\n", model.nodes().size(), system.size(),
-              model.tubes().size());
+      modes.shapes.transpose() *
+      (system.mass.free * system.rigid_influence + Eigen::MatrixXd(system.mass.casing));
+  std::printf("window tube: %zu nodes, %zu free DOFs, %zu tube elements\n", model.nodes().size(),
+              system.size(), model.tubes().size());
   std::printf("%5s %12s   effective modal mass [g] or inertia [g m^2] for casing motion\n", "mode", "f [Hz]");
   std::printf("%5s %12s   %9s %9s %9s %9s %9s %9s\n", "", "", "x", "y", "z", "Rx", "Ry", "Rz");
   for (int i = 0; i < modes.count(); ++i) {
     std::printf("%5d %12.4f  ", i + 1, modes.frequency_hz(i));
-    for (int d = 0; d < 6; ++d) std::printf(" %9.4f", 1e3 * participation(i, d) * participation(i, d));
+    for (int d = 0; d < 6; ++d)
+      std::printf(" %9.4f", 1e3 * participation(i, d) * participation(i, d));
     std::printf("\n");
   }
 

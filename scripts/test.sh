@@ -7,6 +7,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
 
+# Style: every C++ file as clang-format (.clang-format) writes it.
+find include src apps tests examples bench -name '*.cpp' -o -name '*.hpp' | xargs clang-format --dry-run -Werror
+
 python=$(command -v python3)  # the interpreter that has numpy, scipy and pytest
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMFM_BUILD_BENCH=ON -DPython3_EXECUTABLE="$python" >/dev/null
 cmake --build build -j "$jobs"

@@ -7,7 +7,8 @@ namespace cmfm {
 namespace {
 std::string compose(const std::string& where, const std::string& problem, const std::string& fix) {
   std::string message = where.empty() ? problem : where + ": " + problem;
-  if (!fix.empty()) message += ". " + fix;
+  if (!fix.empty())
+    message += ". " + fix;
   return message;
 }
 }  // namespace
@@ -20,7 +21,6 @@ Error::Error(std::string where, std::string problem, std::string fix)
 
 MechanismError::MechanismError(std::string where, std::string problem, std::string fix,
                                std::vector<std::string> free_dofs)
-    : Error(std::move(where), std::move(problem), std::move(fix)),
-      free_dofs_(std::move(free_dofs)) {}
+    : Error(std::move(where), std::move(problem), std::move(fix)), free_dofs_(std::move(free_dofs)) {}
 
 }  // namespace cmfm

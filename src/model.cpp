@@ -15,16 +15,17 @@ void require_positive(double value, const std::string& where, const std::string&
                       const std::string& unit, bool zero_allowed = false) {
   const bool ok = std::isfinite(value) && (zero_allowed ? value >= 0 : value > 0);
   if (!ok) {
-    throw InputError(where,
-                     what + " is " + detail::format_number(value) + " " + unit + " but must be " +
-                         (zero_allowed ? "zero or positive" : "positive") + " and finite",
-                     "give a " + std::string(zero_allowed ? "non-negative" : "positive") +
-                         " value in SI units");
+    throw InputError(
+        where,
+        what + " is " + detail::format_number(value) + " " + unit + " but must be " +
+            (zero_allowed ? "zero or positive" : "positive") + " and finite",
+        "give a " + std::string(zero_allowed ? "non-negative" : "positive") + " value in SI units");
   }
 }
 
 void require_finite(const Vector3& v, const std::string& where, const std::string& what) {
-  if (!v.allFinite()) throw InputError(where, what + " has a non-finite component", "give finite coordinates in metres");
+  if (!v.allFinite())
+    throw InputError(where, what + " has a non-finite component", "give finite coordinates in metres");
 }
 
 }  // namespace
@@ -37,12 +38,12 @@ const char* direction_name(int direction) {
 Material Material::from_poisson(std::string name, double youngs_modulus, double poisson_ratio,
                                 double density) {
   if (!(std::isfinite(poisson_ratio) && poisson_ratio > -1.0 && poisson_ratio < 0.5)) {
-    throw InputError("material '" + name + "'",
-                     "Poisson's ratio is " + detail::format_number(poisson_ratio) + " but must lie in (-1, 0.5)",
-                     "give nu of the material (0.3 for steel)");
+    throw InputError(
+        "material '" + name + "'",
+        "Poisson's ratio is " + detail::format_number(poisson_ratio) + " but must lie in (-1, 0.5)",
+        "give nu of the material (0.3 for steel)");
   }
-  Material material{std::move(name), youngs_modulus, youngs_modulus / (2.0 * (1.0 + poisson_ratio)),
-                    density};
+  Material material{std::move(name), youngs_modulus, youngs_modulus / (2.0 * (1.0 + poisson_ratio)), density};
   material.validate();
   return material;
 }
@@ -54,7 +55,9 @@ void Material::validate() const {
   require_positive(density, where, "density", "kg/m^3", true);
   const double nu = poisson_ratio();
   if (!(nu > -1.0 && nu < 0.5)) {
-    throw InputError(where, "E and G give Poisson's ratio nu = E / (2 G) - 1 = " + detail::format_number(nu) + ", outside (-1, 0.5)",
+    throw InputError(where,
+                     "E and G give Poisson's ratio nu = E / (2 G) - 1 = " + detail::format_number(nu) +
+                         ", outside (-1, 0.5)",
                      "check E and G (for steel G is about E / 2.6)");
   }
 }
@@ -62,7 +65,8 @@ void Material::validate() const {
 void Fluid::validate() const {
   const std::string where = "fluid '" + name + "'";
   require_positive(density, where, "density", "kg/m^3");
-  if (!std::isfinite(pressure)) throw InputError(where, "pressure is not finite", "give the gauge pressure in Pa");
+  if (!std::isfinite(pressure))
+    throw InputError(where, "pressure is not finite", "give the gauge pressure in Pa");
 }
 
 Section Section::circular_tube(std::string name, double outer_diameter, double wall) {
@@ -104,9 +108,9 @@ Section Section::circular_rod(std::string name, double diameter) {
   return section;
 }
 
-Section Section::generic(std::string name, double area, double second_moment_y,
-                         double second_moment_z, double torsion_constant, double shear_area_y,
-                         double shear_area_z, double bore_area) {
+Section Section::generic(std::string name, double area, double second_moment_y, double second_moment_z,
+                         double torsion_constant, double shear_area_y, double shear_area_z,
+                         double bore_area) {
   Section section;
   section.name = std::move(name);
   section.kind = Kind::generic;
@@ -122,7 +126,8 @@ Section Section::generic(std::string name, double area, double second_moment_y,
 }
 
 double Section::shear_area(int axis, double poisson_ratio) const {
-  if (kind == Kind::generic) return axis == 1 ? shear_area_y : shear_area_z;
+  if (kind == Kind::generic)
+    return axis == 1 ? shear_area_y : shear_area_z;
   // Cowper (1966), J. Appl. Mech. 33:335-340, hollow circular section.
   const double m = (outer_diameter - 2.0 * wall) / outer_diameter;
   const double m2 = m * m, s = (1.0 + m2) * (1.0 + m2), nu = poisson_ratio;
@@ -142,7 +147,10 @@ void Section::validate() const {
   if (kind == Kind::circular_tube) {
     require_positive(outer_diameter, where, "outer diameter", "m");
     if (!(wall > 0 && wall <= 0.5 * outer_diameter)) {
-      throw InputError(where, "wall " + detail::format_number(wall) + " m must be positive and at most half the outer diameter " + detail::format_number(outer_diameter) + " m",
+      throw InputError(where,
+                       "wall " + detail::format_number(wall) +
+                           " m must be positive and at most half the outer diameter " +
+                           detail::format_number(outer_diameter) + " m",
                        "make the section with Section::circular_tube or circular_rod");
     }
   }
@@ -151,7 +159,8 @@ void Section::validate() const {
 // ---- Model -------------------------------------------------------------------------------
 
 std::size_t Model::add_node(const std::string& name, const Vector3& position) {
-  if (name.empty()) throw InputError("node " + std::to_string(nodes_.size()), "has no name", "give every node a unique name");
+  if (name.empty())
+    throw InputError("node " + std::to_string(nodes_.size()), "has no name", "give every node a unique name");
   require_finite(position, "node '" + name + "'", "position");
   if (!node_names_.emplace(name, nodes_.size()).second) {
     throw InputError("node '" + name + "'", "the name is used twice", "give every node a unique name");
@@ -166,10 +175,13 @@ namespace {
 template <class Entity>
 std::size_t add_named(std::vector<Entity>& list, std::unordered_map<std::string, std::size_t>& names,
                       const Entity& entity, const std::string& kind) {
-  if (entity.name.empty()) throw InputError(kind + " " + std::to_string(list.size()), "has no name", "give every " + kind + " a unique name");
+  if (entity.name.empty())
+    throw InputError(kind + " " + std::to_string(list.size()), "has no name",
+                     "give every " + kind + " a unique name");
   entity.validate();
   if (!names.emplace(entity.name, list.size()).second) {
-    throw InputError(kind + " '" + entity.name + "'", "the name is used twice", "give every " + kind + " a unique name");
+    throw InputError(kind + " '" + entity.name + "'", "the name is used twice",
+                     "give every " + kind + " a unique name");
   }
   list.push_back(entity);
   return list.size() - 1;
@@ -187,7 +199,8 @@ std::size_t Model::add_fluid(const Fluid& fluid) {
 }
 
 void Model::claim_element_name(const std::string& name) {
-  if (name.empty()) throw InputError("element", "has no name", "give every element a unique name");
+  if (name.empty())
+    throw InputError("element", "has no name", "give every element a unique name");
   if (!element_names_.insert(name).second) {
     throw InputError("element '" + name + "'", "the name is used twice", "give every element a unique name");
   }
@@ -195,8 +208,9 @@ void Model::claim_element_name(const std::string& name) {
 
 void Model::check_node(std::size_t node, const std::string& who) const {
   if (node >= nodes_.size()) {
-    throw InputError(who, "refers to node index " + std::to_string(node) + ", which is not defined (" +
-                              std::to_string(nodes_.size()) + " nodes)",
+    throw InputError(who,
+                     "refers to node index " + std::to_string(node) + ", which is not defined (" +
+                         std::to_string(nodes_.size()) + " nodes)",
                      "add the node before the element");
   }
 }
@@ -205,23 +219,28 @@ void Model::check_beam(const Beam& beam, const std::string& kind) const {
   const std::string who = kind + " '" + beam.name + "'";
   check_node(beam.nodes[0], who);
   check_node(beam.nodes[1], who);
-  if (beam.section >= sections_.size()) throw InputError(who, "refers to an undefined section", "add the section first");
-  if (beam.material >= materials_.size()) throw InputError(who, "refers to an undefined material", "add the material first");
-  if (!beam.orientation.allFinite()) throw InputError(who, "orientation vector is not finite", "give a finite vector");
+  if (beam.section >= sections_.size())
+    throw InputError(who, "refers to an undefined section", "add the section first");
+  if (beam.material >= materials_.size())
+    throw InputError(who, "refers to an undefined material", "add the material first");
+  if (!beam.orientation.allFinite())
+    throw InputError(who, "orientation vector is not finite", "give a finite vector");
   // beam_frame() rejects coincident nodes and an orientation parallel to the axis.
   const Vector3& a = nodes_[beam.nodes[0]].position;
   const Vector3& b = nodes_[beam.nodes[1]].position;
   // Zero length, or a length lost in the round-off of the coordinates.
   if ((b - a).norm() <= 1e-9 * std::max(a.norm(), b.norm())) {
-    throw InputError(who, "has zero length: nodes '" + nodes_[beam.nodes[0]].name + "' and '" +
-                              nodes_[beam.nodes[1]].name + "' are at the same position",
+    throw InputError(who,
+                     "has zero length: nodes '" + nodes_[beam.nodes[0]].name + "' and '" +
+                         nodes_[beam.nodes[1]].name + "' are at the same position",
                      "connect two distinct points, or use a rigid link or bushing for coincident nodes");
   }
   const Vector3 axis = (b - a).normalized();
   const double orientation_norm = beam.orientation.norm();
   if (orientation_norm == 0.0 || axis.cross(beam.orientation / orientation_norm).norm() < 1e-6) {
-    throw InputError(who, "orientation vector is parallel to the element axis",
-                     "give an orientation vector (the local y direction) that is not parallel to the element");
+    throw InputError(
+        who, "orientation vector is parallel to the element axis",
+        "give an orientation vector (the local y direction) that is not parallel to the element");
   }
 }
 
@@ -235,7 +254,8 @@ std::size_t Model::add_beam(const Beam& beam) {
 std::size_t Model::add_tube(const Beam& beam, std::size_t fluid, double flow_fraction) {
   check_beam(beam, "tube");
   const std::string who = "tube '" + beam.name + "'";
-  if (fluid >= fluids_.size()) throw InputError(who, "refers to an undefined fluid", "add the fluid first");
+  if (fluid >= fluids_.size())
+    throw InputError(who, "refers to an undefined fluid", "add the fluid first");
   if (!(sections_[beam.section].bore_area > 0)) {
     throw InputError(who, "section '" + sections_[beam.section].name + "' has no bore",
                      "use a circular tube section or give the generic section a bore area");
@@ -250,8 +270,10 @@ std::size_t Model::add_truss(const Truss& truss) {
   const std::string who = "truss '" + truss.name + "'";
   check_node(truss.nodes[0], who);
   check_node(truss.nodes[1], who);
-  if (truss.section >= sections_.size()) throw InputError(who, "refers to an undefined section", "add the section first");
-  if (truss.material >= materials_.size()) throw InputError(who, "refers to an undefined material", "add the material first");
+  if (truss.section >= sections_.size())
+    throw InputError(who, "refers to an undefined section", "add the section first");
+  if (truss.material >= materials_.size())
+    throw InputError(who, "refers to an undefined material", "add the material first");
   const Vector3& ta = nodes_[truss.nodes[0]].position;
   const Vector3& tb = nodes_[truss.nodes[1]].position;
   if ((tb - ta).norm() <= 1e-9 * std::max(ta.norm(), tb.norm())) {
@@ -274,7 +296,9 @@ std::size_t Model::add_rigid_body(const RigidBody& body) {
   }
   const Eigen::SelfAdjointEigenSolver<Matrix3> principal(body.inertia);
   if (principal.eigenvalues().minCoeff() < -1e-12 * body.inertia.norm()) {
-    throw InputError(who, "inertia tensor has a negative principal moment " + detail::format_number(principal.eigenvalues().minCoeff()) + " kg m^2",
+    throw InputError(who,
+                     "inertia tensor has a negative principal moment " +
+                         detail::format_number(principal.eigenvalues().minCoeff()) + " kg m^2",
                      "give a positive semi-definite inertia tensor about the centre of mass");
   }
   claim_element_name(body.name);
@@ -286,13 +310,15 @@ std::size_t Model::add_bushing(const Bushing& bushing) {
   const std::string who = "bushing '" + bushing.name + "'";
   check_node(bushing.nodes[0], who);
   check_node(bushing.nodes[1], who);
-  if (bushing.nodes[0] == bushing.nodes[1]) throw InputError(who, "connects a node to itself", "connect two different nodes");
+  if (bushing.nodes[0] == bushing.nodes[1])
+    throw InputError(who, "connects a node to itself", "connect two different nodes");
   if (!bushing.stiffness.allFinite() || !bushing.damping.allFinite() || !bushing.frame.allFinite()) {
     throw InputError(who, "has a non-finite stiffness, damping or frame", "give finite values in SI units");
   }
   if ((bushing.frame.transpose() * bushing.frame - Matrix3::Identity()).norm() > 1e-9 ||
       bushing.frame.determinant() < 0) {
-    throw InputError(who, "frame is not a rotation matrix", "give orthonormal, right-handed local axes as columns");
+    throw InputError(who, "frame is not a rotation matrix",
+                     "give orthonormal, right-handed local axes as columns");
   }
   for (const auto* matrix : {&bushing.stiffness, &bushing.damping}) {
     const char* what = matrix == &bushing.stiffness ? "stiffness" : "damping";
@@ -302,12 +328,14 @@ std::size_t Model::add_bushing(const Bushing& bushing) {
     }
     const Eigen::SelfAdjointEigenSolver<Matrix6> spectrum(*matrix);
     if (spectrum.eigenvalues().minCoeff() < -1e-12 * scale) {
-      throw InputError(who, std::string(what) + " matrix is not positive semi-definite (eigenvalue " +
-                                detail::format_number(spectrum.eigenvalues().minCoeff()) + ")",
+      throw InputError(who,
+                       std::string(what) + " matrix is not positive semi-definite (eigenvalue " +
+                           detail::format_number(spectrum.eigenvalues().minCoeff()) + ")",
                        "give non-negative stiffness and damping values");
     }
   }
-  if (bushing.location && !bushing.location->allFinite()) throw InputError(who, "location is not finite", "give finite coordinates");
+  if (bushing.location && !bushing.location->allFinite())
+    throw InputError(who, "location is not finite", "give finite coordinates");
   claim_element_name(bushing.name);
   bushings_.push_back(bushing);
   return bushings_.size() - 1;
@@ -317,11 +345,14 @@ std::size_t Model::add_rigid_link(const RigidLink& link) {
   const std::string who = "rigid link '" + link.name + "'";
   check_node(link.master, who);
   check_node(link.slave, who);
-  if (link.master == link.slave) throw InputError(who, "links a node to itself", "link two different nodes");
+  if (link.master == link.slave)
+    throw InputError(who, "links a node to itself", "link two different nodes");
   for (const RigidLink& other : rigid_links_) {
     if (other.slave == link.slave) {
-      throw InputError(who, "node '" + nodes_[link.slave].name + "' is already the slave of rigid link '" + other.name + "'",
-                       "a node can follow one master only; link it to the same master chain instead");
+      throw InputError(
+          who,
+          "node '" + nodes_[link.slave].name + "' is already the slave of rigid link '" + other.name + "'",
+          "a node can follow one master only; link it to the same master chain instead");
     }
   }
   claim_element_name(link.name);
@@ -330,12 +361,15 @@ std::size_t Model::add_rigid_link(const RigidLink& link) {
 }
 
 void Model::check_attachment(const Attachment& attachment, const std::string& who) const {
-  if (attachment.node) check_node(*attachment.node, who);
-  if (!attachment.offset.allFinite()) throw InputError(who, "point offset is not finite", "give finite coordinates in metres");
+  if (attachment.node)
+    check_node(*attachment.node, who);
+  if (!attachment.offset.allFinite())
+    throw InputError(who, "point offset is not finite", "give finite coordinates in metres");
 }
 
 void Model::claim_signal_name(const std::string& name, const std::string& kind) {
-  if (name.empty()) throw InputError(kind, "has no name", "give every " + kind + " a unique name");
+  if (name.empty())
+    throw InputError(kind, "has no name", "give every " + kind + " a unique name");
   if (!signal_names_.insert(name).second) {
     throw InputError(kind + " '" + name + "'", "the name is used twice",
                      "give actuators, sensors, inputs and outputs distinct names");
@@ -345,7 +379,8 @@ void Model::claim_signal_name(const std::string& name, const std::string& kind) 
 namespace {
 Vector3 unit_direction(const Vector3& direction, const std::string& who) {
   const double norm = direction.norm();
-  if (!std::isfinite(norm) || norm == 0.0) throw InputError(who, "direction is zero or not finite", "give a non-zero direction vector");
+  if (!std::isfinite(norm) || norm == 0.0)
+    throw InputError(who, "direction is zero or not finite", "give a non-zero direction vector");
   return direction / norm;
 }
 }  // namespace
@@ -377,12 +412,17 @@ template <class Signals>
 void check_terms(const Combination& combination, const Signals& signals, const std::string& kind,
                  const std::string& term_kind) {
   const std::string who = kind + " '" + combination.name + "'";
-  if (combination.terms.empty()) throw InputError(who, "has no terms", "give at least one " + term_kind + " and its weight");
+  if (combination.terms.empty())
+    throw InputError(who, "has no terms", "give at least one " + term_kind + " and its weight");
   for (const auto& [name, weight] : combination.terms) {
     bool found = false;
-    for (const auto& signal : signals) found = found || signal.name == name;
-    if (!found) throw InputError(who, "refers to " + term_kind + " '" + name + "', which is not defined", "define the " + term_kind + " first");
-    if (!std::isfinite(weight)) throw InputError(who, "weight of '" + name + "' is not finite", "give a finite weight");
+    for (const auto& signal : signals)
+      found = found || signal.name == name;
+    if (!found)
+      throw InputError(who, "refers to " + term_kind + " '" + name + "', which is not defined",
+                       "define the " + term_kind + " first");
+    if (!std::isfinite(weight))
+      throw InputError(who, "weight of '" + name + "' is not finite", "give a finite weight");
   }
 }
 }  // namespace
@@ -409,7 +449,8 @@ void Model::fix(std::size_t node, const std::vector<Direction>& directions) {
     for (Direction d : directions) {
       const int index = static_cast<int>(d);
       if (index < 0 || index > 5) {
-        throw InputError("support of node '" + nodes_[node].name + "'", "direction " + std::to_string(index) + " does not exist",
+        throw InputError("support of node '" + nodes_[node].name + "'",
+                         "direction " + std::to_string(index) + " does not exist",
                          "use Direction::ux ... Direction::rz");
       }
       fixed_[node][index] = true;
@@ -439,12 +480,18 @@ void Model::set_rayleigh_damping(double alpha, double beta) {
 }
 
 double Model::structural_mass() const {
-  auto length = [&](const std::array<std::size_t, 2>& n) { return (nodes_[n[1]].position - nodes_[n[0]].position).norm(); };
+  auto length = [&](const std::array<std::size_t, 2>& n) {
+    return (nodes_[n[1]].position - nodes_[n[0]].position).norm();
+  };
   double total = 0;
-  for (const Beam& b : beams_) total += materials_[b.material].density * sections_[b.section].area * length(b.nodes);
-  for (const Tube& t : tubes_) total += materials_[t.beam.material].density * sections_[t.beam.section].area * length(t.beam.nodes);
-  for (const Truss& t : trusses_) total += materials_[t.material].density * sections_[t.section].area * length(t.nodes);
-  for (const RigidBody& r : rigid_bodies_) total += r.mass;
+  for (const Beam& b : beams_)
+    total += materials_[b.material].density * sections_[b.section].area * length(b.nodes);
+  for (const Tube& t : tubes_)
+    total += materials_[t.beam.material].density * sections_[t.beam.section].area * length(t.beam.nodes);
+  for (const Truss& t : trusses_)
+    total += materials_[t.material].density * sections_[t.section].area * length(t.nodes);
+  for (const RigidBody& r : rigid_bodies_)
+    total += r.mass;
   return total;
 }
 
@@ -459,7 +506,8 @@ double Model::fluid_mass() const {
 
 std::size_t Model::node_index(const std::string& name) const {
   const auto it = node_names_.find(name);
-  if (it == node_names_.end()) throw InputError("node '" + name + "'", "is not defined", "define the node before referring to it");
+  if (it == node_names_.end())
+    throw InputError("node '" + name + "'", "is not defined", "define the node before referring to it");
   return it->second;
 }
 

@@ -78,7 +78,11 @@ TEST(BadInputMaterial, YoungsModulus) {
     expect_rejected(AT, [&] { Material::from_poisson("alu", e, 0.33, 2700); },
                     {"material 'alu'", "Young's modulus", "positive"});
     Model model;
-    expect_rejected(AT, [&] { model.add_material({"alu", e, 26e9, 2700}); }, {"material 'alu'", "Young's modulus"});
+    expect_rejected(AT,
+                    [&] {
+                      model.add_material({"alu", e, 26e9, 2700});
+                    },
+                    {"material 'alu'", "Young's modulus"});
     EXPECT_TRUE(model.materials().empty());
   }
 }
@@ -87,14 +91,19 @@ TEST(BadInputMaterial, ShearModulus) {
   for (double g : {0.0, -26e9, kNaN, kInf}) {
     SCOPED_TRACE(g);
     Model model;
-    expect_rejected(AT, [&] { model.add_material({"alu", 70e9, g, 2700}); }, {"material 'alu'", "shear modulus"});
+    expect_rejected(AT,
+                    [&] {
+                      model.add_material({"alu", 70e9, g, 2700});
+                    },
+                    {"material 'alu'", "shear modulus"});
   }
 }
 
 TEST(BadInputMaterial, Density) {
   for (double rho : {-1.0, -7800.0, kNaN, kInf}) {
     SCOPED_TRACE(rho);
-    expect_rejected(AT, [&] { Material::from_poisson("alu", 70e9, 0.33, rho); }, {"material 'alu'", "density"});
+    expect_rejected(AT, [&] { Material::from_poisson("alu", 70e9, 0.33, rho); },
+                    {"material 'alu'", "density"});
     Model model;
     expect_rejected(AT, [&] { model.add_material({"alu", 70e9, 26e9, rho}); }, {"material 'alu'", "density"});
   }
@@ -126,7 +135,8 @@ TEST(BadInputMaterial, PoissonRatioFromShearModulusSlipsThrough) {
 TEST(BadInputMaterial, EmptyAndDuplicateName) {
   Model model;
   model.add_material(steel());
-  expect_rejected(AT, [&] { model.add_material(steel()); }, {"material 'steel'", "used twice", "unique name"});
+  expect_rejected(AT, [&] { model.add_material(steel()); },
+                  {"material 'steel'", "used twice", "unique name"});
   expect_rejected(AT, [&] { model.add_material({"", 200e9, 80e9, 7800}); }, {"material", "no name"});
   EXPECT_EQ(model.materials().size(), 1u);
 }
@@ -153,7 +163,8 @@ TEST(BadInputFluid, DensityPressureAndNames) {
 TEST(BadInputSection, TubeDiameterAndWall) {
   for (double bad : {0.0, -6e-3, kNaN, kInf, -kInf}) {
     SCOPED_TRACE(bad);
-    expect_rejected(AT, [&] { Section::circular_tube("tube", bad, 0.5e-3); }, {"section 'tube'", "outer diameter"});
+    expect_rejected(AT, [&] { Section::circular_tube("tube", bad, 0.5e-3); },
+                    {"section 'tube'", "outer diameter"});
     expect_rejected(AT, [&] { Section::circular_tube("tube", 6e-3, bad); }, {"section 'tube'", "wall"});
     expect_rejected(AT, [&] { Section::circular_rod("rod", bad); }, {"section 'rod'", "diameter"});
   }
@@ -171,17 +182,22 @@ TEST(BadInputSection, WallOfHalfTheDiameterOrMore) {
 TEST(BadInputSection, GenericSizes) {
   for (double bad : {0.0, -1.0, kNaN, kInf}) {
     SCOPED_TRACE(bad);
-    expect_rejected(AT, [&] { Section::generic("bar", bad, 1e-11, 1e-11, 2e-11); }, {"section 'bar'", "area A"});
+    expect_rejected(AT, [&] { Section::generic("bar", bad, 1e-11, 1e-11, 2e-11); },
+                    {"section 'bar'", "area A"});
     expect_rejected(AT, [&] { Section::generic("bar", 1e-5, bad, 1e-11, 2e-11); }, {"section 'bar'", "Iy"});
     expect_rejected(AT, [&] { Section::generic("bar", 1e-5, 1e-11, bad, 2e-11); }, {"section 'bar'", "Iz"});
-    expect_rejected(AT, [&] { Section::generic("bar", 1e-5, 1e-11, 1e-11, bad); }, {"section 'bar'", "torsion constant J"});
+    expect_rejected(AT, [&] { Section::generic("bar", 1e-5, 1e-11, 1e-11, bad); },
+                    {"section 'bar'", "torsion constant J"});
   }
   // Shear and bore areas may be zero (rigid in shear, solid) but not negative or non-finite.
   for (double bad : {-1e-6, kNaN, kInf}) {
     SCOPED_TRACE(bad);
-    expect_rejected(AT, [&] { Section::generic("bar", 1e-5, 1e-11, 1e-11, 2e-11, bad, 0, 0); }, {"section 'bar'", "A_sy"});
-    expect_rejected(AT, [&] { Section::generic("bar", 1e-5, 1e-11, 1e-11, 2e-11, 0, bad, 0); }, {"section 'bar'", "A_sz"});
-    expect_rejected(AT, [&] { Section::generic("bar", 1e-5, 1e-11, 1e-11, 2e-11, 0, 0, bad); }, {"section 'bar'", "bore area"});
+    expect_rejected(AT, [&] { Section::generic("bar", 1e-5, 1e-11, 1e-11, 2e-11, bad, 0, 0); },
+                    {"section 'bar'", "A_sy"});
+    expect_rejected(AT, [&] { Section::generic("bar", 1e-5, 1e-11, 1e-11, 2e-11, 0, bad, 0); },
+                    {"section 'bar'", "A_sz"});
+    expect_rejected(AT, [&] { Section::generic("bar", 1e-5, 1e-11, 1e-11, 2e-11, 0, 0, bad); },
+                    {"section 'bar'", "bore area"});
   }
   EXPECT_NO_THROW(Section::generic("bar", 1e-5, 1e-11, 1e-11, 2e-11, 0, 0, 0));
 }
@@ -196,7 +212,8 @@ TEST(BadInputSection, AddSectionValidatesHandMadeSections) {
   expect_rejected(AT, [&] { model.add_section(tiny); }, {"section 'hair'", "Iy"});
   expect_rejected(AT, [&] { model.add_section(Section{}); }, {"section", "no name"});
   model.add_section(Section::circular_tube("tube", 6e-3, 0.5e-3));
-  expect_rejected(AT, [&] { model.add_section(Section::circular_rod("tube", 1e-2)); }, {"section 'tube'", "used twice"});
+  expect_rejected(AT, [&] { model.add_section(Section::circular_rod("tube", 1e-2)); },
+                  {"section 'tube'", "used twice"});
   EXPECT_EQ(model.sections().size(), 1u);
 }
 
@@ -239,7 +256,8 @@ TEST(BadInputNode, SupportAndCasingOfUndefinedIndex) {
   expect_rejected(AT, [&] { f.model.fix(99, {Direction::rz}); }, {"support", "node index 99"});
   expect_rejected(AT, [&] { f.model.attach_to_casing(7); }, {"casing", "node index 7", "not defined"});
   for (const auto& fixed : f.model.fixed_dofs())
-    for (bool d : fixed) EXPECT_FALSE(d);
+    for (bool d : fixed)
+      EXPECT_FALSE(d);
 }
 
 // A Direction outside its six enumerators (a value cast from an int read from an input file) must
@@ -267,16 +285,26 @@ TEST(BadInputElement, UndefinedNodeSectionMaterialFluid) {
   expect_rejected(AT, [&] { f.model.add_tube(beam, f.water); }, {"tube 'e4'", "undefined section"});
   beam.section = f.tube_section;
   beam.material = 1;
-  expect_rejected(AT, [&] { f.model.add_beam(beam); }, {"beam 'e4'", "undefined material", "add the material"});
+  expect_rejected(AT, [&] { f.model.add_beam(beam); },
+                  {"beam 'e4'", "undefined material", "add the material"});
   expect_rejected(AT, [&] { f.model.add_tube(beam, f.water); }, {"tube 'e4'", "undefined material"});
   beam.material = f.steel_index;
   expect_rejected(AT, [&] { f.model.add_tube(beam, 1); }, {"tube 'e4'", "undefined fluid", "add the fluid"});
 
-  expect_rejected(AT, [&] { f.model.add_truss({"t4", {f.n0, 5}, f.solid_section, f.steel_index}); },
+  expect_rejected(AT,
+                  [&] {
+                    f.model.add_truss({"t4", {f.n0, 5}, f.solid_section, f.steel_index});
+                  },
                   {"truss 't4'", "node index 5"});
-  expect_rejected(AT, [&] { f.model.add_truss({"t4", {f.n0, f.n1}, 9, f.steel_index}); },
+  expect_rejected(AT,
+                  [&] {
+                    f.model.add_truss({"t4", {f.n0, f.n1}, 9, f.steel_index});
+                  },
                   {"truss 't4'", "undefined section"});
-  expect_rejected(AT, [&] { f.model.add_truss({"t4", {f.n0, f.n1}, f.solid_section, 9}); },
+  expect_rejected(AT,
+                  [&] {
+                    f.model.add_truss({"t4", {f.n0, f.n1}, f.solid_section, 9});
+                  },
                   {"truss 't4'", "undefined material"});
   // Nothing was added, so the names are still free.
   EXPECT_TRUE(f.model.beams().empty() && f.model.tubes().empty() && f.model.trusses().empty());
@@ -288,11 +316,18 @@ TEST(BadInputElement, ZeroLengthBeamTubeTruss) {
   const std::size_t twin = f.model.add_node("n1b", {0.1, 0, 0});  // coincides with n1
   expect_rejected(AT, [&] { f.model.add_beam(f.beam("e4", f.n1, twin)); },
                   {"beam 'e4'", "zero length", "'n1'", "'n1b'", "rigid link"});
-  expect_rejected(AT, [&] { f.model.add_tube(f.beam("e4", f.n1, twin), f.water); }, {"tube 'e4'", "zero length"});
+  expect_rejected(AT, [&] { f.model.add_tube(f.beam("e4", f.n1, twin), f.water); },
+                  {"tube 'e4'", "zero length"});
   expect_rejected(AT, [&] { f.model.add_beam(f.beam("e4", f.n1, f.n1)); }, {"beam 'e4'", "zero length"});
-  expect_rejected(AT, [&] { f.model.add_truss({"t4", {f.n1, twin}, f.solid_section, f.steel_index}); },
+  expect_rejected(AT,
+                  [&] {
+                    f.model.add_truss({"t4", {f.n1, twin}, f.solid_section, f.steel_index});
+                  },
                   {"truss 't4'", "zero length", "distinct points"});
-  expect_rejected(AT, [&] { f.model.add_truss({"t4", {f.n2, f.n2}, f.solid_section, f.steel_index}); },
+  expect_rejected(AT,
+                  [&] {
+                    f.model.add_truss({"t4", {f.n2, f.n2}, f.solid_section, f.steel_index});
+                  },
                   {"truss 't4'", "zero length"});
 }
 
@@ -311,7 +346,8 @@ TEST(BadInputElement, OrientationParallelOrZero) {
     SCOPED_TRACE(o.transpose());
     Beam beam = f.beam("e4", f.n0, f.n1);
     beam.orientation = o;
-    expect_rejected(AT, [&] { f.model.add_beam(beam); }, {"beam 'e4'", "orientation", "parallel", "not parallel"});
+    expect_rejected(AT, [&] { f.model.add_beam(beam); },
+                    {"beam 'e4'", "orientation", "parallel", "not parallel"});
     expect_rejected(AT, [&] { f.model.add_tube(beam, f.water); }, {"tube 'e4'", "orientation"});
   }
   Beam beam = f.beam("e4", f.n0, f.n1);
@@ -323,19 +359,24 @@ TEST(BadInputElement, OrientationParallelOrZero) {
 
 TEST(BadInputElement, TubeOnSectionWithoutBore) {
   Fixture f;
-  expect_rejected(AT, [&] {
-    Beam beam = f.beam("e4", f.n0, f.n1);
-    beam.section = f.solid_section;
-    f.model.add_tube(beam, f.water);
-  }, {"tube 'e4'", "section 'solid'", "no bore", "bore area"});
+  expect_rejected(AT,
+                  [&] {
+                    Beam beam = f.beam("e4", f.n0, f.n1);
+                    beam.section = f.solid_section;
+                    f.model.add_tube(beam, f.water);
+                  },
+                  {"tube 'e4'", "section 'solid'", "no bore", "bore area"});
   const std::size_t rod = f.model.add_section(Section::circular_rod("rod", 5e-3));
-  expect_rejected(AT, [&] {
-    Beam beam = f.beam("e4", f.n0, f.n1);
-    beam.section = rod;
-    f.model.add_tube(beam, f.water);
-  }, {"tube 'e4'", "section 'rod'", "no bore"});
+  expect_rejected(AT,
+                  [&] {
+                    Beam beam = f.beam("e4", f.n0, f.n1);
+                    beam.section = rod;
+                    f.model.add_tube(beam, f.water);
+                  },
+                  {"tube 'e4'", "section 'rod'", "no bore"});
   // A generic section with a bore area conveys fluid.
-  const std::size_t channel = f.model.add_section(Section::generic("channel", 1e-5, 1e-11, 1e-11, 2e-11, 0, 0, 2e-5));
+  const std::size_t channel =
+      f.model.add_section(Section::generic("channel", 1e-5, 1e-11, 1e-11, 2e-11, 0, 0, 2e-5));
   Beam beam = f.beam("e4", f.n0, f.n1);
   beam.section = channel;
   EXPECT_NO_THROW(f.model.add_tube(beam, f.water));
@@ -354,20 +395,43 @@ TEST(BadInputElement, DuplicateNamesAcrossAllElementKinds) {
   Fixture f;
   f.model.add_beam(f.beam("e1", f.n0, f.n1));
   const std::vector<std::string> twice{"element 'e1'", "used twice", "unique name"};
-  expect_rejected(AT, [&] { f.model.add_beam(f.beam("e1", f.n1, f.n2)); }, twice);
-  expect_rejected(AT, [&] { f.model.add_tube(f.beam("e1", f.n1, f.n2), f.water); }, twice);
-  expect_rejected(AT, [&] { f.model.add_truss({"e1", {f.n1, f.n2}, f.solid_section, f.steel_index}); }, twice);
-  expect_rejected(AT, [&] { f.model.add_rigid_body({"e1", f.n2, 1.0}); }, twice);
+  expect_rejected(
+      AT, [&] { f.model.add_beam(f.beam("e1", f.n1, f.n2)); }, twice);
+  expect_rejected(
+      AT, [&] { f.model.add_tube(f.beam("e1", f.n1, f.n2), f.water); }, twice);
+  expect_rejected(
+      AT,
+      [&] {
+        f.model.add_truss({"e1", {f.n1, f.n2}, f.solid_section, f.steel_index});
+      },
+      twice);
+  expect_rejected(
+      AT,
+      [&] {
+        f.model.add_rigid_body({"e1", f.n2, 1.0});
+      },
+      twice);
   Bushing bushing;
   bushing.name = "e1";
   bushing.nodes = {f.n1, f.n2};
-  expect_rejected(AT, [&] { f.model.add_bushing(bushing); }, twice);
-  expect_rejected(AT, [&] { f.model.add_rigid_link({"e1", f.n1, f.n2}); }, twice);
+  expect_rejected(
+      AT, [&] { f.model.add_bushing(bushing); }, twice);
+  expect_rejected(
+      AT,
+      [&] {
+        f.model.add_rigid_link({"e1", f.n1, f.n2});
+      },
+      twice);
   // ... and the other way round: a tube name blocks a beam, a link name blocks a body.
   f.model.add_tube(f.beam("tube1", f.n1, f.n2), f.water);
-  expect_rejected(AT, [&] { f.model.add_beam(f.beam("tube1", f.n0, f.n2)); }, {"element 'tube1'", "used twice"});
+  expect_rejected(AT, [&] { f.model.add_beam(f.beam("tube1", f.n0, f.n2)); },
+                  {"element 'tube1'", "used twice"});
   f.model.add_rigid_link({"link1", f.n0, f.model.add_node("n3", {0, 0.1, 0})});
-  expect_rejected(AT, [&] { f.model.add_rigid_body({"link1", f.n0, 1.0}); }, {"element 'link1'", "used twice"});
+  expect_rejected(AT,
+                  [&] {
+                    f.model.add_rigid_body({"link1", f.n0, 1.0});
+                  },
+                  {"element 'link1'", "used twice"});
   expect_rejected(AT, [&] { f.model.add_beam(f.beam("", f.n0, f.n2)); }, {"element", "no name"});
   EXPECT_EQ(f.model.beams().size(), 1u);
   EXPECT_EQ(f.model.tubes().size(), 1u);
@@ -381,17 +445,28 @@ TEST(BadInputRigidBody, MassInertiaAndCentre) {
   Fixture f;
   for (double m : {-1e-3, kNaN, kInf}) {
     SCOPED_TRACE(m);
-    expect_rejected(AT, [&] { f.model.add_rigid_body({"magnet", f.n1, m}); }, {"rigid body 'magnet'", "mass"});
+    expect_rejected(AT,
+                    [&] {
+                      f.model.add_rigid_body({"magnet", f.n1, m});
+                    },
+                    {"rigid body 'magnet'", "mass"});
   }
-  expect_rejected(AT, [&] { f.model.add_rigid_body({"magnet", 3, 1.0}); }, {"rigid body 'magnet'", "node index 3"});
+  expect_rejected(AT,
+                  [&] {
+                    f.model.add_rigid_body({"magnet", 3, 1.0});
+                  },
+                  {"rigid body 'magnet'", "node index 3"});
 
   RigidBody body{"magnet", f.n1, 0.01, Matrix3::Zero(), Vector3::Zero()};
   body.inertia << 1e-6, 2e-7, 0, 0, 1e-6, 0, 0, 0, 1e-6;  // I(0,1) != I(1,0)
-  expect_rejected(AT, [&] { f.model.add_rigid_body(body); }, {"rigid body 'magnet'", "not symmetric", "symmetric 3x3"});
+  expect_rejected(AT, [&] { f.model.add_rigid_body(body); },
+                  {"rigid body 'magnet'", "not symmetric", "symmetric 3x3"});
   body.inertia = Vector3(1e-6, -1e-7, 1e-6).asDiagonal();  // a negative principal moment
-  expect_rejected(AT, [&] { f.model.add_rigid_body(body); }, {"rigid body 'magnet'", "negative principal moment"});
+  expect_rejected(AT, [&] { f.model.add_rigid_body(body); },
+                  {"rigid body 'magnet'", "negative principal moment"});
   body.inertia << 1e-6, 2e-6, 0, 2e-6, 1e-6, 0, 0, 0, 1e-6;  // symmetric, eigenvalues 3e-6, -1e-6, 1e-6
-  expect_rejected(AT, [&] { f.model.add_rigid_body(body); }, {"rigid body 'magnet'", "negative principal moment"});
+  expect_rejected(AT, [&] { f.model.add_rigid_body(body); },
+                  {"rigid body 'magnet'", "negative principal moment"});
   body.inertia = Matrix3::Identity() * 1e-6;
   body.inertia(2, 2) = kNaN;
   expect_rejected(AT, [&] { f.model.add_rigid_body(body); }, {"rigid body 'magnet'", "not finite"});
@@ -415,26 +490,32 @@ TEST(BadInputBushing, StiffnessDampingFrameAndNodes) {
 
   Bushing b = good;
   b.stiffness(0, 1) = 1e3;  // not symmetric
-  expect_rejected(AT, [&] { f.model.add_bushing(b); }, {"bushing 'mount'", "stiffness matrix is not symmetric", "symmetric 6x6"});
+  expect_rejected(AT, [&] { f.model.add_bushing(b); },
+                  {"bushing 'mount'", "stiffness matrix is not symmetric", "symmetric 6x6"});
   b = good;
   b.stiffness(3, 3) = -10;  // indefinite
-  expect_rejected(AT, [&] { f.model.add_bushing(b); }, {"bushing 'mount'", "stiffness matrix is not positive semi-definite"});
+  expect_rejected(AT, [&] { f.model.add_bushing(b); },
+                  {"bushing 'mount'", "stiffness matrix is not positive semi-definite"});
   b = good;
   b.stiffness(0, 1) = b.stiffness(1, 0) = 2e5;  // symmetric, eigenvalue 1e5 - 2e5 < 0
-  expect_rejected(AT, [&] { f.model.add_bushing(b); }, {"bushing 'mount'", "stiffness matrix is not positive semi-definite"});
+  expect_rejected(AT, [&] { f.model.add_bushing(b); },
+                  {"bushing 'mount'", "stiffness matrix is not positive semi-definite"});
   b = good;
   b.damping(2, 4) = 1.0;
-  expect_rejected(AT, [&] { f.model.add_bushing(b); }, {"bushing 'mount'", "damping matrix is not symmetric"});
+  expect_rejected(AT, [&] { f.model.add_bushing(b); },
+                  {"bushing 'mount'", "damping matrix is not symmetric"});
   b = good;
   b.damping = -good.damping;
-  expect_rejected(AT, [&] { f.model.add_bushing(b); }, {"bushing 'mount'", "damping matrix is not positive semi-definite"});
+  expect_rejected(AT, [&] { f.model.add_bushing(b); },
+                  {"bushing 'mount'", "damping matrix is not positive semi-definite"});
   b = good;
   b.stiffness(5, 5) = kNaN;
   expect_rejected(AT, [&] { f.model.add_bushing(b); }, {"bushing 'mount'", "non-finite"});
 
   b = good;
   b.frame = Vector3(1, 1, -1).asDiagonal();  // orthonormal but a reflection
-  expect_rejected(AT, [&] { f.model.add_bushing(b); }, {"bushing 'mount'", "frame is not a rotation", "right-handed"});
+  expect_rejected(AT, [&] { f.model.add_bushing(b); },
+                  {"bushing 'mount'", "frame is not a rotation", "right-handed"});
   b.frame = 2.0 * Matrix3::Identity();  // not orthonormal
   expect_rejected(AT, [&] { f.model.add_bushing(b); }, {"bushing 'mount'", "frame is not a rotation"});
   b.frame << 1, 0.1, 0, 0, 1, 0, 0, 0, 1;  // sheared
@@ -462,7 +543,10 @@ TEST(BadInputRigidLink, ReferencesSelfAndTwoMasters) {
   expect_rejected(AT, [&] { f.model.add_rigid_link({"L1", 8, f.n0}); }, {"rigid link 'L1'", "node index 8"});
   expect_rejected(AT, [&] { f.model.add_rigid_link({"L1", f.n1, f.n1}); }, {"rigid link 'L1'", "itself"});
   f.model.add_rigid_link({"L1", f.n0, f.n2});
-  expect_rejected(AT, [&] { f.model.add_rigid_link({"L2", f.n1, f.n2}); },
+  expect_rejected(AT,
+                  [&] {
+                    f.model.add_rigid_link({"L2", f.n1, f.n2});
+                  },
                   {"rigid link 'L2'", "node 'n2'", "already the slave of rigid link 'L1'", "one master"});
   EXPECT_EQ(f.model.rigid_links().size(), 1u);
 }
@@ -480,8 +564,10 @@ Model linked_model(const std::vector<RigidLink>& links, const std::function<void
   model.add_node("s3", {0.1, 0, 0.05});
   model.add_beam({"e1", {0, 1}, sec, mat, Vector3::UnitZ()});
   model.fix("n0");
-  for (const RigidLink& link : links) model.add_rigid_link(link);
-  if (extra) extra(model);
+  for (const RigidLink& link : links)
+    model.add_rigid_link(link);
+  if (extra)
+    extra(model);
   return model;
 }
 
@@ -499,7 +585,8 @@ TEST(BadInputRigidLink, LoopsAreRejectedByAssembly) {
 
 TEST(BadInputRigidLink, SlaveFixedOrOnCasing) {
   const Model fixed = linked_model({{"L1", 1, 2}}, [](Model& m) { m.fix("s1", {Direction::uy}); });
-  expect_rejected(AT, [&] { assemble(fixed); }, {"node 's1'", "slave of a rigid link", "fixed", "master node instead"});
+  expect_rejected(AT, [&] { assemble(fixed); },
+                  {"node 's1'", "slave of a rigid link", "fixed", "master node instead"});
   const Model casing = linked_model({{"L1", 1, 2}}, [](Model& m) { m.attach_to_casing(2); });
   expect_rejected(AT, [&] { assemble(casing); }, {"node 's1'", "slave of a rigid link", "casing"});
   // Deeper in a chain: s2 follows s1 follows n1, and s2 is fixed.
@@ -511,7 +598,8 @@ TEST(BadInputSupport, NodeBothFixedAndOnCasing) {
   const Model both = linked_model({}, [](Model& m) {
     m.attach_to_casing(0);  // n0 is already fixed
   });
-  expect_rejected(AT, [&] { DofMap dofs(both); }, {"node 'n0'", "both attached to the casing and fixed", "remove the support or the casing"});
+  expect_rejected(AT, [&] { DofMap dofs(both); },
+                  {"node 'n0'", "both attached to the casing and fixed", "remove the support or the casing"});
   expect_rejected(AT, [&] { assemble(both); }, {"node 'n0'", "casing", "fixed"});
   const Model partial = linked_model({}, [](Model& m) {
     m.attach_to_casing(1);
@@ -524,11 +612,16 @@ TEST(BadInputModel, CasingReferenceAndRayleighDamping) {
   Model model;
   for (double bad : {kNaN, kInf}) {
     SCOPED_TRACE(bad);
-    expect_rejected(AT, [&] { model.set_casing_reference({0, 0, bad}); }, {"casing", "reference point", "finite"});
+    expect_rejected(AT,
+                    [&] {
+                      model.set_casing_reference({0, 0, bad});
+                    },
+                    {"casing", "reference point", "finite"});
     expect_rejected(AT, [&] { model.set_rayleigh_damping(bad, 0.0); }, {"Rayleigh damping", "alpha"});
     expect_rejected(AT, [&] { model.set_rayleigh_damping(0.0, bad); }, {"Rayleigh damping", "beta"});
   }
-  expect_rejected(AT, [&] { model.set_rayleigh_damping(-1.0, 0.0); }, {"Rayleigh damping", "alpha", "non-negative"});
+  expect_rejected(AT, [&] { model.set_rayleigh_damping(-1.0, 0.0); },
+                  {"Rayleigh damping", "alpha", "non-negative"});
   expect_rejected(AT, [&] { model.set_rayleigh_damping(0.0, -1e-5); }, {"Rayleigh damping", "beta"});
   EXPECT_EQ(model.rayleigh_alpha(), 0.0);
   EXPECT_EQ(model.rayleigh_beta(), 0.0);
@@ -539,7 +632,8 @@ TEST(BadInputModel, CasingReferenceAndRayleighDamping) {
 
 System small_cantilever() {
   // 4 elements, clamped: 24 free DOFs.
-  StraightMember m = straight_member(0.5, 4, Section::circular_rod("rod", 0.01), steel(), End::clamped, End::free);
+  StraightMember m =
+      straight_member(0.5, 4, Section::circular_rod("rod", 0.01), steel(), End::clamped, End::free);
   return assemble(m.model);
 }
 
@@ -550,8 +644,9 @@ TEST(BadInputModal, CountOutOfRange) {
     SCOPED_TRACE(count);
     ModalOptions options;
     options.count = count;
-    expect_rejected(AT, [&] { undamped_modes(system, options); },
-                    {"undamped modes", "asked for " + std::to_string(count) + " modes", "24 free DOFs", "at least 1"});
+    expect_rejected(
+        AT, [&] { undamped_modes(system, options); },
+        {"undamped modes", "asked for " + std::to_string(count) + " modes", "24 free DOFs", "at least 1"});
   }
   ModalOptions options;
   options.count = 23;  // n - 1 is the largest legal count
@@ -626,7 +721,8 @@ TEST(BadInputModal, NonFiniteZeroEigenvalue) {
   const System system = assemble(model);
   ModalOptions options;
   options.count = 4;
-  expect_rejected<MechanismError>(AT, [&] { undamped_modes(system, options); }, {"zero-frequency", "'c' (rz)"});
+  expect_rejected<MechanismError>(AT, [&] { undamped_modes(system, options); },
+                                  {"zero-frequency", "'c' (rz)"});
   options.zero_eigenvalue = kNaN;
   expect_rejected(AT, [&] { undamped_modes(system, options); }, {"undamped modes", "zero"});
 }

@@ -19,7 +19,8 @@ namespace {
 
 // Euler-Bernoulli: omega_n = (beta_n L)^2 sqrt(E I / (rho A L^4)).
 double euler_bernoulli_omega(double beta_l, double length, const Section& s, const Material& m) {
-  return beta_l * beta_l * std::sqrt(m.youngs_modulus * s.second_moment_z / (m.density * s.area)) / (length * length);
+  return beta_l * beta_l * std::sqrt(m.youngs_modulus * s.second_moment_z / (m.density * s.area)) /
+         (length * length);
 }
 
 // Bending frequencies of a slender rod: a planar model would give each once; in 3D a round rod
@@ -46,18 +47,24 @@ constexpr double kLength = 1.0;
 // 40 elements: the error of the 5th cantilever mode is about 3e-6 (h^4 convergence, see the
 // convergence test), so 0.05 % is the bound with a wide margin.
 TEST(EulerBernoulli, CantileverFirstFiveFrequencies) {
-  expect_bending_pairs(straight_member(kLength, 40, rod, steel(), End::clamped, End::free, BeamTheory::euler_bernoulli, Vector3::UnitX(), Vector3::UnitZ(), nullptr, false), {1.875104069, 4.694091133, 7.854757438, 10.99554073, 14.13716839},
-                       kLength, rod, steel(), 5e-4);
+  expect_bending_pairs(
+      straight_member(kLength, 40, rod, steel(), End::clamped, End::free, BeamTheory::euler_bernoulli,
+                      Vector3::UnitX(), Vector3::UnitZ(), nullptr, false),
+      {1.875104069, 4.694091133, 7.854757438, 10.99554073, 14.13716839}, kLength, rod, steel(), 5e-4);
 }
 
 TEST(EulerBernoulli, SimplySupportedFirstFiveFrequencies) {
-  expect_bending_pairs(straight_member(kLength, 40, rod, steel(), End::pinned, End::pinned, BeamTheory::euler_bernoulli, Vector3::UnitX(), Vector3::UnitZ(), nullptr, false),
-                       {M_PI, 2 * M_PI, 3 * M_PI, 4 * M_PI, 5 * M_PI}, kLength, rod, steel(), 5e-4);
+  expect_bending_pairs(
+      straight_member(kLength, 40, rod, steel(), End::pinned, End::pinned, BeamTheory::euler_bernoulli,
+                      Vector3::UnitX(), Vector3::UnitZ(), nullptr, false),
+      {M_PI, 2 * M_PI, 3 * M_PI, 4 * M_PI, 5 * M_PI}, kLength, rod, steel(), 5e-4);
 }
 
 TEST(EulerBernoulli, ClampedClampedFirstFiveFrequencies) {
-  expect_bending_pairs(straight_member(kLength, 40, rod, steel(), End::clamped, End::clamped, BeamTheory::euler_bernoulli, Vector3::UnitX(), Vector3::UnitZ(), nullptr, false),
-                       {4.730040745, 7.853204624, 10.99560784, 14.13716549, 17.27875966}, kLength, rod, steel(), 5e-4);
+  expect_bending_pairs(
+      straight_member(kLength, 40, rod, steel(), End::clamped, End::clamped, BeamTheory::euler_bernoulli,
+                      Vector3::UnitX(), Vector3::UnitZ(), nullptr, false),
+      {4.730040745, 7.853204624, 10.99560784, 14.13716549, 17.27875966}, kLength, rod, steel(), 5e-4);
 }
 
 // ---- helpers ------------------------------------------------------------------------------
@@ -75,7 +82,8 @@ double beam_root(double guess, double sign) {
     const double df = -std::sin(x) * std::cosh(x) + std::cos(x) * std::sinh(x);
     const double step = f / df;
     x -= step;
-    if (std::abs(step) < 1e-15 * x) break;
+    if (std::abs(step) < 1e-15 * x)
+      break;
   }
   return x;
 }
@@ -89,7 +97,8 @@ ModalBasis modes_of(const System& system, int count, double shift = -1.0) {
 
 // Fixes the given directions at every node of a straight member.
 void fix_everywhere(StraightMember& member, const std::vector<Direction>& directions) {
-  for (std::size_t node : member.nodes) member.model.fix(node, directions);
+  for (std::size_t node : member.nodes)
+    member.model.fix(node, directions);
 }
 
 // max_ij |A_ij - B_ij| / sqrt(|B_ii B_jj|): the error of each entry relative to the scale of the
@@ -102,7 +111,8 @@ double scaled_difference(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   for (int i = 0; i < b.rows(); ++i)
     for (int j = 0; j < b.cols(); ++j) {
       double scale = std::sqrt(std::abs(b(i, i) * b(j, j)));
-      if (scale == 0) scale = largest;
+      if (scale == 0)
+        scale = largest;
       worst = std::max(worst, std::abs(a(i, j) - b(i, j)) / scale);
     }
   return worst;
@@ -110,7 +120,8 @@ double scaled_difference(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 
 void place(Matrix12& k, const std::array<int, 4>& dofs, const Matrix4& block) {
   for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) k(dofs[i], dofs[j]) += block(i, j);
+    for (int j = 0; j < 4; ++j)
+      k(dofs[i], dofs[j]) += block(i, j);
 }
 
 // S = diag(1, -1, 1, -1) maps an x-y bending block on (v1, rz1, v2, rz2) to its x-z counterpart on
@@ -136,9 +147,9 @@ Matrix12 przemieniecki_stiffness(const BeamProperties& p) {
   k(3, 9) = k(9, 3) = -gj;
   auto bending = [L](double ei, double phi) {
     Matrix4 b;
-    b << 12, 6 * L, -12, 6 * L,                                   //
-        6 * L, (4 + phi) * L * L, -6 * L, (2 - phi) * L * L,      //
-        -12, -6 * L, 12, -6 * L,                                  //
+    b << 12, 6 * L, -12, 6 * L,                               //
+        6 * L, (4 + phi) * L * L, -6 * L, (2 - phi) * L * L,  //
+        -12, -6 * L, 12, -6 * L,                              //
         6 * L, (2 - phi) * L * L, -6 * L, (4 + phi) * L * L;
     return Matrix4(ei / ((1 + phi) * L * L * L) * b);
   };
@@ -154,9 +165,9 @@ Matrix12 classic_consistent_mass(const BeamProperties& p) {
   const double rho = p.density, L = p.length, A = p.area;
   Matrix12 m = Matrix12::Zero();
   Matrix4 translational;
-  translational << 156, 22 * L, 54, -13 * L,          //
-      22 * L, 4 * L * L, 13 * L, -3 * L * L,          //
-      54, 13 * L, 156, -22 * L,                       //
+  translational << 156, 22 * L, 54, -13 * L,  //
+      22 * L, 4 * L * L, 13 * L, -3 * L * L,  //
+      54, 13 * L, 156, -22 * L,               //
       -13 * L, -3 * L * L, -22 * L, 4 * L * L;
   translational *= rho * A * L / 420;
   place(m, kXyDofs, translational);
@@ -165,9 +176,9 @@ Matrix12 classic_consistent_mass(const BeamProperties& p) {
   m(0, 6) = m(6, 0) = rho * A * L / 6;
   if (p.rotary_inertia) {
     Matrix4 rotary;
-    rotary << 36, 3 * L, -36, 3 * L,             //
-        3 * L, 4 * L * L, -3 * L, -L * L,        //
-        -36, -3 * L, 36, -3 * L,                 //
+    rotary << 36, 3 * L, -36, 3 * L,       //
+        3 * L, 4 * L * L, -3 * L, -L * L,  //
+        -36, -3 * L, 36, -3 * L,           //
         3 * L, -L * L, -3 * L, 4 * L * L;
     rotary /= 30 * L;
     place(m, kXyDofs, rho * p.second_moment_z * rotary);
@@ -182,7 +193,9 @@ Matrix12 classic_consistent_mass(const BeamProperties& p) {
 
 // A generic section with unequal principal moments and shear areas, so that the two bending
 // planes (and their shear parameters) differ and a swapped plane or axis would show.
-Section generic_section() { return Section::generic("generic", 3e-4, 2e-8, 5e-8, 4e-8, 2.5e-4, 2.0e-4); }
+Section generic_section() {
+  return Section::generic("generic", 3e-4, 2e-8, 5e-8, 4e-8, 2.5e-4, 2.0e-4);
+}
 
 // The share of the modal mass v^T M v of mode `mode` that sits on DOFs of direction `direction`
 // (meaningful where M does not couple that direction with the others, as for a straight member
@@ -192,7 +205,8 @@ double modal_mass_share(const System& system, const ModalBasis& modes, int mode,
   const Eigen::VectorXd mv = system.mass.free * v;
   double share = 0;
   for (std::size_t dof = 0; dof < system.size(); ++dof)
-    if (system.dofs.direction_of(dof) == direction) share += v[static_cast<long>(dof)] * mv[static_cast<long>(dof)];
+    if (system.dofs.direction_of(dof) == direction)
+      share += v[static_cast<long>(dof)] * mv[static_cast<long>(dof)];
   return share / v.dot(mv);
 }
 
@@ -201,9 +215,13 @@ double modal_mass_share(const System& system, const ModalBasis& modes, int mode,
 // the symmetric half of a fixed-fixed chain of length 2L), with the dispersion relation
 // omega_h = (c / h) sqrt(6 (1 - cos kh) / (2 + cos kh)). Returns omega_h / omega_exact, whose series
 // is 1 + (kh)^2 / 24 + (kh)^4 / 1920 + ...
-double linear_element_ratio(double kh) { return std::sqrt(6 * (1 - std::cos(kh)) / (2 + std::cos(kh))) / kh; }
+double linear_element_ratio(double kh) {
+  return std::sqrt(6 * (1 - std::cos(kh)) / (2 + std::cos(kh))) / kh;
+}
 
-std::set<std::string> as_set(const std::vector<std::string>& labels) { return {labels.begin(), labels.end()}; }
+std::set<std::string> as_set(const std::vector<std::string>& labels) {
+  return {labels.begin(), labels.end()};
+}
 
 // ---- 1. Euler-Bernoulli h^4 convergence ---------------------------------------------------
 
@@ -222,27 +240,34 @@ TEST(EulerBernoulli, CantileverConvergesAtFourthOrder) {
   const std::array<int, 3> meshes = {10, 20, 40};
   double error[3][3];
   for (int m = 0; m < 3; ++m) {
-    StraightMember member = straight_member(kLength, meshes[m], rod, material, End::clamped, End::free,
-                                            BeamTheory::euler_bernoulli, Vector3::UnitX(), Vector3::UnitZ(), nullptr, false);
+    StraightMember member =
+        straight_member(kLength, meshes[m], rod, material, End::clamped, End::free,
+                        BeamTheory::euler_bernoulli, Vector3::UnitX(), Vector3::UnitZ(), nullptr, false);
     const ModalBasis modes = modes_of(assemble(member.model), 6);
     for (int k = 0; k < 3; ++k) {
       const double exact = euler_bernoulli_omega(beta[k], kLength, rod, material);
       error[m][k] = modes.omega(2 * k) / exact - 1;
       // The twin (other bending plane) of a round rod is the same frequency to solver accuracy.
       EXPECT_NEAR(modes.omega(2 * k + 1) / modes.omega(2 * k), 1.0, 1e-9);
-      EXPECT_GT(error[m][k], 0) << "consistent mass gives upper bounds; mesh " << meshes[m] << " mode " << k + 1;
-      std::cout << "[ measured ] cantilever EB n=" << meshes[m] << " mode " << k + 1 << " rel. error " << error[m][k] << "\n";
+      EXPECT_GT(error[m][k], 0) << "consistent mass gives upper bounds; mesh " << meshes[m] << " mode "
+                                << k + 1;
+      std::cout << "[ measured ] cantilever EB n=" << meshes[m] << " mode " << k + 1 << " rel. error "
+                << error[m][k] << "\n";
     }
   }
   int checked = 0;
   for (int m = 0; m < 2; ++m)
     for (int k = 0; k < 3; ++k) {
       const double order = std::log2(error[m][k] / error[m + 1][k]);
-      std::cout << "[ measured ] order " << meshes[m] << "->" << meshes[m + 1] << " mode " << k + 1 << ": " << order << "\n";
-      if (error[m + 1][k] < 1e-8) continue;
+      std::cout << "[ measured ] order " << meshes[m] << "->" << meshes[m + 1] << " mode " << k + 1 << ": "
+                << order << "\n";
+      if (error[m + 1][k] < 1e-8)
+        continue;
       ++checked;
-      EXPECT_GE(order, 3.7) << "mode " << k + 1 << ", " << meshes[m] << " -> " << meshes[m + 1] << " elements";
-      EXPECT_LE(order, 4.3) << "mode " << k + 1 << ", " << meshes[m] << " -> " << meshes[m + 1] << " elements";
+      EXPECT_GE(order, 3.7) << "mode " << k + 1 << ", " << meshes[m] << " -> " << meshes[m + 1]
+                            << " elements";
+      EXPECT_LE(order, 4.3) << "mode " << k + 1 << ", " << meshes[m] << " -> " << meshes[m + 1]
+                            << " elements";
     }
   EXPECT_GE(checked, 4) << "too few error pairs above round-off to show the order";
 }
@@ -260,8 +285,9 @@ TEST(EulerBernoulli, CantileverConvergesAtFourthOrder) {
 TEST(Rayleigh, SimplySupportedFirstFiveFrequencies) {
   const Section stubby = Section::circular_rod("stubby", 0.05);
   const Material material = steel();
-  StraightMember member = straight_member(kLength, 40, stubby, material, End::pinned, End::pinned,
-                                          BeamTheory::euler_bernoulli, Vector3::UnitX(), Vector3::UnitZ(), nullptr, true);
+  StraightMember member =
+      straight_member(kLength, 40, stubby, material, End::pinned, End::pinned, BeamTheory::euler_bernoulli,
+                      Vector3::UnitX(), Vector3::UnitZ(), nullptr, true);
   fix_everywhere(member, {Direction::ux, Direction::rx});
   const ModalBasis modes = modes_of(assemble(member.model), 10);
   const double ei_rho_a = material.youngs_modulus * stubby.second_moment_z / (material.density * stubby.area);
@@ -274,7 +300,8 @@ TEST(Rayleigh, SimplySupportedFirstFiveFrequencies) {
     for (int twin = 0; twin < 2; ++twin) {
       const double ratio = modes.omega(2 * (n - 1) + twin) / rayleigh;
       EXPECT_NEAR(ratio, 1.0, 5e-4) << "mode " << n;
-      if (twin == 0) std::cout << "[ measured ] Rayleigh SS mode " << n << " rel. error " << ratio - 1 << "\n";
+      if (twin == 0)
+        std::cout << "[ measured ] Rayleigh SS mode " << n << " rel. error " << ratio - 1 << "\n";
     }
   }
 }
@@ -289,7 +316,8 @@ TEST(Rayleigh, SimplySupportedFirstFiveFrequencies) {
 //   (rho^2 I A / (G A_s)) omega^4 - [rho A + rho I k^2 (1 + E A / (G A_s))] omega^2 + E I k^4 = 0
 // (with A_s = kappa A this is the kappa form of docs/formulation.md sec. 11). Its lower root is the
 // bending branch, the upper one the shear branch. Returns {lower, upper} omega^2.
-std::array<double, 2> timoshenko_omega_squared(double k, const Section& s, const Material& m, double shear_area) {
+std::array<double, 2> timoshenko_omega_squared(double k, const Section& s, const Material& m,
+                                               double shear_area) {
   const double E = m.youngs_modulus, G = m.shear_modulus, rho = m.density, A = s.area, I = s.second_moment_z;
   const double a = rho * rho * I * A / (G * shear_area);
   const double b = rho * A + rho * I * k * k * (1 + E * A / (G * shear_area));
@@ -321,8 +349,8 @@ TEST(Timoshenko, DeepSimplySupportedRodMatchesClosedForm) {
   EXPECT_DOUBLE_EQ(deep.shear_area(2, nu), shear_area);
 
   auto solve = [&](int elements, BeamTheory theory, bool rotary) {
-    StraightMember member = straight_member(kLength, elements, deep, material, End::pinned, End::pinned, theory,
-                                            Vector3::UnitX(), Vector3::UnitZ(), nullptr, rotary);
+    StraightMember member = straight_member(kLength, elements, deep, material, End::pinned, End::pinned,
+                                            theory, Vector3::UnitX(), Vector3::UnitZ(), nullptr, rotary);
     fix_everywhere(member, {Direction::ux, Direction::rx});
     return modes_of(assemble(member.model), 10);
   };
@@ -353,9 +381,9 @@ TEST(Timoshenko, DeepSimplySupportedRodMatchesClosedForm) {
     EXPECT_LE(order, 2.2) << "mode " << n;
     const double extrapolated = (4 * modes.omega(mode) - coarse.omega(mode)) / 3;
     EXPECT_NEAR(extrapolated / expected, 1.0, 5e-4) << "mode " << n;
-    std::cout << "[ measured ] Timoshenko SS mode " << n << " rel. error (40 el.) " << e40 << ", order " << order
-              << ", extrapolated " << extrapolated / expected - 1 << ", omega_T / omega_EB = " << expected / euler_bernoulli
-              << "\n";
+    std::cout << "[ measured ] Timoshenko SS mode " << n << " rel. error (40 el.) " << e40 << ", order "
+              << order << ", extrapolated " << extrapolated / expected - 1
+              << ", omega_T / omega_EB = " << expected / euler_bernoulli << "\n";
   }
 }
 
@@ -389,16 +417,20 @@ TEST(AxialTorsion, FixedFreeBarAndShaftMatchClosedForms) {
   const double h = kLength / elements;
   for (int family = 0; family < 2; ++family) {
     const std::vector<double>& found = family == 0 ? axial : torsion;
-    const double speed = std::sqrt((family == 0 ? material.youngs_modulus : material.shear_modulus) / material.density);
+    const double speed =
+        std::sqrt((family == 0 ? material.youngs_modulus : material.shear_modulus) / material.density);
     for (int n = 1; n <= 5; ++n) {
       const double k = (2 * n - 1) * M_PI / (2 * kLength);
       const double exact = k * speed;
       const double error = found[n - 1] / exact - 1;
       const double kh = k * h;
-      EXPECT_NEAR(found[n - 1] / (exact * linear_element_ratio(kh)), 1.0, 1e-9) << (family ? "torsion" : "axial") << " mode " << n;
-      EXPECT_NEAR(error, kh * kh / 24, std::pow(kh, 4) / 960 + 1e-9) << (family ? "torsion" : "axial") << " mode " << n;
-      std::cout << "[ measured ] " << (family ? "torsion" : "axial") << " mode " << n << " rel. error " << error
-                << " (kh^2/24 = " << kh * kh / 24 << ", vs discrete " << found[n - 1] / (exact * linear_element_ratio(kh)) - 1 << ")\n";
+      EXPECT_NEAR(found[n - 1] / (exact * linear_element_ratio(kh)), 1.0, 1e-9)
+          << (family ? "torsion" : "axial") << " mode " << n;
+      EXPECT_NEAR(error, kh * kh / 24, std::pow(kh, 4) / 960 + 1e-9)
+          << (family ? "torsion" : "axial") << " mode " << n;
+      std::cout << "[ measured ] " << (family ? "torsion" : "axial") << " mode " << n << " rel. error "
+                << error << " (kh^2/24 = " << kh * kh / 24 << ", vs discrete "
+                << found[n - 1] / (exact * linear_element_ratio(kh)) - 1 << ")\n";
     }
   }
 }
@@ -414,8 +446,10 @@ TEST(Truss, FixedFreeBarMatchesClosedForm) {
   const std::size_t sec = model.add_section(rod);
   const std::size_t mat = model.add_material(material);
   std::vector<std::size_t> nodes;
-  for (int i = 0; i <= elements; ++i) nodes.push_back(model.add_node("n" + std::to_string(i), {kLength * i / elements, 0, 0}));
-  for (int i = 0; i < elements; ++i) model.add_truss({"t" + std::to_string(i), {nodes[i], nodes[i + 1]}, sec, mat});
+  for (int i = 0; i <= elements; ++i)
+    nodes.push_back(model.add_node("n" + std::to_string(i), {kLength * i / elements, 0, 0}));
+  for (int i = 0; i < elements; ++i)
+    model.add_truss({"t" + std::to_string(i), {nodes[i], nodes[i + 1]}, sec, mat});
   model.fix(nodes[0]);
   for (std::size_t node : nodes)
     model.fix(node, {Direction::uy, Direction::uz, Direction::rx, Direction::ry, Direction::rz});
@@ -429,7 +463,8 @@ TEST(Truss, FixedFreeBarMatchesClosedForm) {
     const double error = modes.omega(n - 1) / (k * speed) - 1;
     EXPECT_NEAR(modes.omega(n - 1) / (k * speed * linear_element_ratio(kh)), 1.0, 1e-9) << "mode " << n;
     EXPECT_NEAR(error, kh * kh / 24, std::pow(kh, 4) / 960 + 1e-9) << "mode " << n;
-    std::cout << "[ measured ] truss mode " << n << " rel. error " << error << " (kh^2/24 = " << kh * kh / 24 << ")\n";
+    std::cout << "[ measured ] truss mode " << n << " rel. error " << error << " (kh^2/24 = " << kh * kh / 24
+              << ")\n";
   }
 }
 
@@ -444,12 +479,15 @@ TEST(Truss, FixedFreeBarMatchesClosedForm) {
 TEST(Invariance, CantileverAlongArbitraryDirectionHasSameFrequencies) {
   const Section section = generic_section();
   const Vector3 d = Vector3(1, 2, -0.7).normalized();
-  const Matrix3 rotation = (Eigen::AngleAxisd(0.4, d) * Eigen::Quaterniond::FromTwoVectors(Vector3::UnitX(), d)).toRotationMatrix();
+  const Matrix3 rotation =
+      (Eigen::AngleAxisd(0.4, d) * Eigen::Quaterniond::FromTwoVectors(Vector3::UnitX(), d))
+          .toRotationMatrix();
   ASSERT_LT((rotation * Vector3::UnitX() - d).norm(), 1e-14);
-  StraightMember along_x = straight_member(kLength, 20, section, steel(), End::clamped, End::free, BeamTheory::timoshenko,
-                                           Vector3::UnitX(), Vector3::UnitZ());
-  StraightMember rotated = straight_member(kLength, 20, section, steel(), End::clamped, End::free, BeamTheory::timoshenko, d,
-                                           rotation * (Vector3::UnitZ() + 0.7 * Vector3::UnitX()));
+  StraightMember along_x = straight_member(kLength, 20, section, steel(), End::clamped, End::free,
+                                           BeamTheory::timoshenko, Vector3::UnitX(), Vector3::UnitZ());
+  StraightMember rotated =
+      straight_member(kLength, 20, section, steel(), End::clamped, End::free, BeamTheory::timoshenko, d,
+                      rotation * (Vector3::UnitZ() + 0.7 * Vector3::UnitX()));
   const ModalBasis reference = modes_of(assemble(along_x.model), 10);
   const ModalBasis turned = modes_of(assemble(rotated.model), 10);
   double worst = 0;
@@ -478,19 +516,22 @@ TEST(Invariance, CantileverAlongArbitraryDirectionHasSameFrequencies) {
 void expect_free_free(bool rotary_inertia, double diameter) {
   const Section section = Section::circular_rod("slender", diameter);
   const Material material = steel();
-  StraightMember member = straight_member(kLength, 40, section, material, End::free, End::free, BeamTheory::euler_bernoulli,
-                                          Vector3::UnitX(), Vector3::UnitZ(), nullptr, rotary_inertia);
+  StraightMember member =
+      straight_member(kLength, 40, section, material, End::free, End::free, BeamTheory::euler_bernoulli,
+                      Vector3::UnitX(), Vector3::UnitZ(), nullptr, rotary_inertia);
   const System system = assemble(member.model);
   std::vector<std::string> massless;
   for (std::size_t j = 0; j < system.size(); ++j)
-    if (system.mass.free.coeff(static_cast<long>(j), static_cast<long>(j)) == 0.0) massless.push_back(system.dofs.label(j));
+    if (system.mass.free.coeff(static_cast<long>(j), static_cast<long>(j)) == 0.0)
+      massless.push_back(system.dofs.label(j));
   EXPECT_TRUE(massless.empty()) << massless.size() << " free DOFs have no mass, e.g. " << massless.front();
   ModalBasis modes;
   ASSERT_NO_THROW(modes = modes_of(system, 10));
   const double zero = default_zero_eigenvalue(system);
   int zeros = 0;
   for (int i = 0; i < modes.count(); ++i)
-    if (std::abs(modes.eigenvalues[i]) < zero) ++zeros;
+    if (std::abs(modes.eigenvalues[i]) < zero)
+      ++zeros;
   EXPECT_EQ(zeros, 6) << "omega^2 = " << modes.eigenvalues.transpose() << ", zero threshold " << zero;
   const double beta = beam_root(4.73, 1);
   EXPECT_NEAR(beta, 4.730040745, 1e-9);
@@ -502,11 +543,15 @@ void expect_free_free(bool rotary_inertia, double diameter) {
   }
 }
 
-TEST(FreeFree, SixRigidModesThenFirstBendingPair) { expect_free_free(false, 0.01); }
+TEST(FreeFree, SixRigidModesThenFirstBendingPair) {
+  expect_free_free(false, 0.01);
+}
 
 // The same with rotary inertia: L/d = 200, so the Rayleigh correction of this mode,
 // about (I/A) (beta/L)^2 ~ 4e-5, stays well inside 0.05 % too.
-TEST(FreeFree, SixRigidModesThenFirstBendingPairWithRotaryInertia) { expect_free_free(true, 0.005); }
+TEST(FreeFree, SixRigidModesThenFirstBendingPairWithRotaryInertia) {
+  expect_free_free(true, 0.005);
+}
 
 // A rigid motion of a free structure stores no energy: K11 R = 0 for the assembled stiffness of a
 // bent 3D frame of arbitrarily oriented Timoshenko beams (R = rigid_influence). The products are
@@ -515,10 +560,18 @@ TEST(FreeFree, RigidMotionsOfAnAssembledFrameStoreNoEnergy) {
   Model model;
   const std::size_t sec = model.add_section(generic_section());
   const std::size_t mat = model.add_material(steel());
-  const std::vector<Vector3> points = {{0, 0, 0}, {0.3, 0.1, -0.2}, {0.5, 0.4, 0.1}, {0.4, 0.9, 0.3}, {0.1, 1.1, 0.6}};
-  for (std::size_t i = 0; i < points.size(); ++i) model.add_node("p" + std::to_string(i), points[i]);
+  const std::vector<Vector3> points = {
+      {0, 0, 0}, {0.3, 0.1, -0.2}, {0.5, 0.4, 0.1}, {0.4, 0.9, 0.3}, {0.1, 1.1, 0.6}};
+  for (std::size_t i = 0; i < points.size(); ++i)
+    model.add_node("p" + std::to_string(i), points[i]);
   for (std::size_t i = 0; i + 1 < points.size(); ++i)
-    model.add_beam({"b" + std::to_string(i), {i, i + 1}, sec, mat, Vector3(0.2, -0.5, 1.0), BeamTheory::timoshenko, true});
+    model.add_beam({"b" + std::to_string(i),
+                    {i, i + 1},
+                    sec,
+                    mat,
+                    Vector3(0.2, -0.5, 1.0),
+                    BeamTheory::timoshenko,
+                    true});
   const System system = assemble(model);
   const Eigen::MatrixXd kr = system.stiffness.free * system.rigid_influence;
   const double scale = Eigen::MatrixXd(system.stiffness.free).norm() * system.rigid_influence.norm();
@@ -530,14 +583,14 @@ TEST(FreeFree, RigidMotionsOfAnAssembledFrameStoreNoEnergy) {
 
 // Deterministic numbers in [-1, 1] (mt19937 is fully specified by the standard).
 class Numbers {
-public:
+ public:
   double next() { return 2.0 * static_cast<double>(engine_()) / 4294967295.0 - 1.0; }
   Vector3 vector() {
     const double x = next(), y = next(), z = next();
     return {x, y, z};
   }
 
-private:
+ private:
   std::mt19937 engine_{20240611u};
 };
 
@@ -591,7 +644,8 @@ TEST(RigidBody, OnBushingsMatchesSixBySixEigenproblem) {
     Spring s;
     Matrix6 b;
     for (int r = 0; r < 6; ++r)
-      for (int c = 0; c < 6; ++c) b(r, c) = numbers.next();
+      for (int c = 0; c < 6; ++c)
+        b(r, c) = numbers.next();
     s.stiffness = scale.asDiagonal() * (b * b.transpose() + 0.5 * Matrix6::Identity()) * scale.asDiagonal();
     s.stiffness = (0.5 * (s.stiffness + s.stiffness.transpose())).eval();
     s.frame = Eigen::AngleAxisd(0.5 + i, numbers.vector().normalized()).toRotationMatrix();
@@ -602,7 +656,8 @@ TEST(RigidBody, OnBushingsMatchesSixBySixEigenproblem) {
     model.fix(ground);
     Bushing bushing;
     bushing.name = "mount" + std::to_string(i);
-    bushing.nodes = s.body_first ? std::array<std::size_t, 2>{body_node, ground} : std::array<std::size_t, 2>{ground, body_node};
+    bushing.nodes = s.body_first ? std::array<std::size_t, 2>{body_node, ground}
+                                 : std::array<std::size_t, 2>{ground, body_node};
     bushing.stiffness = s.stiffness;
     bushing.frame = s.frame;
     bushing.location = s.location;
@@ -639,12 +694,14 @@ TEST(RigidBody, OnBushingsMatchesSixBySixEigenproblem) {
   for (int i = 0; i < 5; ++i) {
     EXPECT_NEAR(low.omega(i) / expected[i], 1.0, 1e-9) << "mode " << i + 1;
     EXPECT_NEAR(high.omega(i) / expected[i + 1], 1.0, 1e-9) << "mode " << i + 2;
-    worst = std::max({worst, std::abs(low.omega(i) / expected[i] - 1), std::abs(high.omega(i) / expected[i + 1] - 1)});
+    worst = std::max(
+        {worst, std::abs(low.omega(i) / expected[i] - 1), std::abs(high.omega(i) / expected[i + 1] - 1)});
   }
-  std::cout << "[ measured ] rigid body on bushings: omega " << expected.transpose() << " rad/s, worst rel. error "
-            << worst << "\n";
+  std::cout << "[ measured ] rigid body on bushings: omega " << expected.transpose()
+            << " rad/s, worst rel. error " << worst << "\n";
   // The six frequencies are distinct (a real test of the coupling, not a repeated value).
-  for (int i = 0; i < 5; ++i) EXPECT_GT(expected[i + 1] / expected[i], 1.01);
+  for (int i = 0; i < 5; ++i)
+    EXPECT_GT(expected[i + 1] / expected[i], 1.01);
 }
 
 // ---- 9. Lumped mass on a light cantilever ---------------------------------------------------
@@ -661,8 +718,9 @@ TEST(LumpedMass, TipMassOnLightCantilever) {
   const double tip_mass = 0.5, mass_ratio = 1e-4;
   const double density = mass_ratio * tip_mass / (rod.area * kLength);
   const Material light{"light", heavy.youngs_modulus, heavy.shear_modulus, density};
-  StraightMember member = straight_member(kLength, 10, rod, light, End::clamped, End::free, BeamTheory::euler_bernoulli,
-                                          Vector3::UnitX(), Vector3::UnitZ(), nullptr, false);
+  StraightMember member =
+      straight_member(kLength, 10, rod, light, End::clamped, End::free, BeamTheory::euler_bernoulli,
+                      Vector3::UnitX(), Vector3::UnitZ(), nullptr, false);
   RigidBody mass;
   mass.name = "tip";
   mass.node = member.nodes.back();
@@ -677,8 +735,8 @@ TEST(LumpedMass, TipMassOnLightCantilever) {
     EXPECT_LT(modes.omega(i), massless);
     EXPECT_NEAR(modes.omega(i) / corrected, 1.0, 1e-8);
   }
-  std::cout << "[ measured ] tip mass: vs massless " << modes.omega(0) / massless - 1 << ", vs Rayleigh-corrected "
-            << modes.omega(0) / corrected - 1 << "\n";
+  std::cout << "[ measured ] tip mass: vs massless " << modes.omega(0) / massless - 1
+            << ", vs Rayleigh-corrected " << modes.omega(0) / corrected - 1 << "\n";
 }
 
 // ---- 10. Orthogonality ----------------------------------------------------------------------
@@ -691,7 +749,8 @@ TEST(LumpedMass, TipMassOnLightCantilever) {
 // residual eta <= 1e-10 (the solver's tolerance) gives errors of order eta omega^2 off the diagonal
 // and eta^2 omega^2 on it, so 1e-9 bounds both with a margin of 10.
 TEST(Orthogonality, ModesAreMassNormalisedAndStiffnessOrthogonal) {
-  StraightMember member = straight_member(kLength, 20, rod, steel(), End::clamped, End::free, BeamTheory::timoshenko);
+  StraightMember member =
+      straight_member(kLength, 20, rod, steel(), End::clamped, End::free, BeamTheory::timoshenko);
   const System system = assemble(member.model);
   const ModalBasis modes = modes_of(system, 10);
   const Eigen::MatrixXd& v = modes.shapes;
@@ -707,7 +766,8 @@ TEST(Orthogonality, ModesAreMassNormalisedAndStiffnessOrthogonal) {
       worst_m = std::max(worst_m, std::abs(vmv(i, j) - (i == j ? 1.0 : 0.0)));
       worst_k = std::max(worst_k, k_error);
     }
-  std::cout << "[ measured ] |V^T M V - I|max = " << worst_m << ", |V^T K V - diag|/omega^2 max = " << worst_k << "\n";
+  std::cout << "[ measured ] |V^T M V - I|max = " << worst_m << ", |V^T K V - diag|/omega^2 max = " << worst_k
+            << "\n";
 }
 
 // ---- 11. Element matrices --------------------------------------------------------------------
@@ -808,8 +868,10 @@ TEST(Mechanism, NodeHeldOnlyByATrussIsNamedAtAssembly) {
   } catch (const MechanismError& e) {
     std::cout << "[ measured ] " << e.what() << "\n";
     const std::set<std::string> named = as_set(e.free_dofs());
-    for (const char* dof : {"hanger.rx", "hanger.ry", "hanger.rz"}) EXPECT_TRUE(named.count(dof)) << dof << " in " << e.what();
-    for (const std::string& dof : named) EXPECT_EQ(dof.rfind("hanger.", 0), 0u) << dof;
+    for (const char* dof : {"hanger.rx", "hanger.ry", "hanger.rz"})
+      EXPECT_TRUE(named.count(dof)) << dof << " in " << e.what();
+    for (const std::string& dof : named)
+      EXPECT_EQ(dof.rfind("hanger.", 0), 0u) << dof;
     EXPECT_NE(std::string(e.what()).find("'hanger'"), std::string::npos) << e.what();
   }
 }
@@ -823,8 +885,10 @@ Model hinged_rods(bool clamped) {
   const std::size_t sec = model.add_section(rod);
   const std::size_t mat = model.add_material(steel());
   std::vector<std::size_t> first, second;
-  for (int i = 0; i <= 4; ++i) first.push_back(model.add_node(i == 4 ? "a" : "p" + std::to_string(i), {0.125 * i, 0, 0}));
-  for (int i = 0; i <= 4; ++i) second.push_back(model.add_node(i == 0 ? "b" : "q" + std::to_string(i), {0.5 + 0.125 * i, 0, 0}));
+  for (int i = 0; i <= 4; ++i)
+    first.push_back(model.add_node(i == 4 ? "a" : "p" + std::to_string(i), {0.125 * i, 0, 0}));
+  for (int i = 0; i <= 4; ++i)
+    second.push_back(model.add_node(i == 0 ? "b" : "q" + std::to_string(i), {0.5 + 0.125 * i, 0, 0}));
   for (int i = 0; i < 4; ++i) {
     model.add_beam({"s1e" + std::to_string(i), {first[i], first[i + 1]}, sec, mat, Vector3::UnitZ()});
     model.add_beam({"s2e" + std::to_string(i), {second[i], second[i + 1]}, sec, mat, Vector3::UnitZ()});
@@ -837,7 +901,8 @@ Model hinged_rods(bool clamped) {
   hinge.frame.col(1) = Vector3::UnitZ();
   hinge.frame.col(2) = Vector3::UnitX();
   model.add_bushing(hinge);
-  if (clamped) model.fix(first.front());
+  if (clamped)
+    model.fix(first.front());
   return model;
 }
 
@@ -873,9 +938,11 @@ TEST(Mechanism, SeventhZeroModeOfFreeModelIsReported) {
   } catch (const MechanismError& e) {
     std::cout << "[ measured ] " << e.what() << "\n";
     std::set<std::string> expected;
-    for (const char* node : {"p0", "p1", "p2", "p3", "a", "b", "q1", "q2", "q3", "q4"}) expected.insert(std::string(node) + ".rx");
+    for (const char* node : {"p0", "p1", "p2", "p3", "a", "b", "q1", "q2", "q3", "q4"})
+      expected.insert(std::string(node) + ".rx");
     EXPECT_EQ(as_set(e.free_dofs()), expected) << e.what();
-    EXPECT_NE(std::string(e.what()).find("7 zero-frequency modes in a free model"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("7 zero-frequency modes in a free model"), std::string::npos)
+        << e.what();
   }
 }
 

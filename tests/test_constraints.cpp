@@ -46,7 +46,9 @@ Matrix6 rigid(const Vector3& from, const Vector3& to) {
   return g;
 }
 
-MatrixXd dense(const SparseMatrix& a) { return MatrixXd(a); }
+MatrixXd dense(const SparseMatrix& a) {
+  return MatrixXd(a);
+}
 
 // A number for RecordProperty (std::to_string would print 1e-14 as 0.000000).
 std::string sci(double value) {
@@ -63,7 +65,8 @@ double relative(const MatrixXd& a, const MatrixXd& b) {
 
 std::map<std::string, long> label_index(const DofMap& dofs) {
   std::map<std::string, long> out;
-  for (std::size_t i = 0; i < dofs.size(); ++i) out[dofs.label(i)] = static_cast<long>(i);
+  for (std::size_t i = 0; i < dofs.size(); ++i)
+    out[dofs.label(i)] = static_cast<long>(i);
   return out;
 }
 
@@ -117,7 +120,8 @@ Mixed mixed_model(bool constrained, double alpha = 0.0, double beta = 0.0, bool 
   mount.name = "mount";
   mount.nodes = {d, ks};
   mount.stiffness = spd6(2e5, 50, 1);
-  if (bushing_damping) mount.damping = spd6(20, 5e-3, 2);
+  if (bushing_damping)
+    mount.damping = spd6(20, 5e-3, 2);
   mount.frame = Eigen::AngleAxisd(0.4, Vector3(1, -2, 0.5).normalized()).toRotationMatrix();
   mount.location = Vector3(1.0, 0.25, 0.1);
   m.add_bushing(mount);
@@ -125,7 +129,8 @@ Mixed mixed_model(bool constrained, double alpha = 0.0, double beta = 0.0, bool 
   m.add_rigid_body({"coil", s2, 0.03, inertia, Vector3(0.01, -0.02, 0.005)});
   m.add_rigid_body({"magnet", ks, 0.05, inertia, Vector3(0, 0.01, 0)});
   m.set_casing_reference(out.reference);
-  if (alpha != 0.0 || beta != 0.0) m.set_rayleigh_damping(alpha, beta);
+  if (alpha != 0.0 || beta != 0.0)
+    m.set_rayleigh_damping(alpha, beta);
   if (constrained) {
     m.fix("a");
     m.fix(c, {Direction::uz, Direction::rx});
@@ -173,7 +178,8 @@ TEST(ConstraintsDofMap, KindsSizesLabelsAndNumbering) {
     EXPECT_EQ(dofs.free_dof(node("b"), dir), dir);
     EXPECT_EQ(dofs.free_dof(node("c"), dir), c_expected[dir]);
     EXPECT_EQ(dofs.free_dof(node("d"), dir), 10 + dir);
-    for (const char* none : {"s1", "s2", "k", "ks", "u"}) EXPECT_EQ(dofs.free_dof(node(none), dir), -1) << none;
+    for (const char* none : {"s1", "s2", "k", "ks", "u"})
+      EXPECT_EQ(dofs.free_dof(node(none), dir), -1) << none;
   }
 
   // Transfers: slaves from their root, casing nodes from the casing reference point.
@@ -218,13 +224,14 @@ struct Transformation {
   MatrixXd t, r0;
 };
 
-Transformation mixed_transformation(const Model& reference_model, const DofMap& reference, const DofMap& constrained,
-                                    const Vector3& casing_reference) {
+Transformation mixed_transformation(const Model& reference_model, const DofMap& reference,
+                                    const DofMap& constrained, const Vector3& casing_reference) {
   const auto free = label_index(constrained);
   const std::map<std::string, std::string> root = {{"s1", "b"}, {"s2", "b"}};
   const std::map<std::string, bool> casing = {{"k", true}, {"ks", true}};
-  Transformation out{MatrixXd::Zero(static_cast<long>(reference.size()), static_cast<long>(constrained.size())),
-                     MatrixXd::Zero(static_cast<long>(reference.size()), 6)};
+  Transformation out{
+      MatrixXd::Zero(static_cast<long>(reference.size()), static_cast<long>(constrained.size())),
+      MatrixXd::Zero(static_cast<long>(reference.size()), 6)};
   for (std::size_t i = 0; i < reference.size(); ++i) {
     const Node& node = reference_model.nodes()[reference.node_of(i)];
     const int dir = reference.direction_of(i);
@@ -233,14 +240,17 @@ Transformation mixed_transformation(const Model& reference_model, const DofMap& 
       out.r0.row(row) = rigid(casing_reference, node.position).row(dir);
     } else if (root.count(node.name)) {
       const std::string& master = root.at(node.name);
-      const Matrix6 g = rigid(reference_model.nodes()[reference_model.node_index(master)].position, node.position);
+      const Matrix6 g =
+          rigid(reference_model.nodes()[reference_model.node_index(master)].position, node.position);
       for (int k = 0; k < 6; ++k) {
         const auto it = free.find(master + "." + direction_name(k));
-        if (it != free.end()) out.t(row, it->second) = g(dir, k);
+        if (it != free.end())
+          out.t(row, it->second) = g(dir, k);
       }
     } else {
       const auto it = free.find(reference.label(i));
-      if (it != free.end()) out.t(row, it->second) = 1.0;  // else: a fixed DOF, a zero row
+      if (it != free.end())
+        out.t(row, it->second) = 1.0;  // else: a fixed DOF, a zero row
     }
   }
   return out;
@@ -256,10 +266,13 @@ TEST(ConstraintsDofMap, PartitionsEqualTheTransformedUnconstrainedMatrices) {
   const System full = assemble(unconstrained.model);
   ASSERT_EQ(full.size(), 48u);  // eight used nodes, nothing eliminated
   ASSERT_FALSE(full.dofs.grounded());
-  const Transformation tr = mixed_transformation(unconstrained.model, full.dofs, system.dofs, constrained.reference);
+  const Transformation tr =
+      mixed_transformation(unconstrained.model, full.dofs, system.dofs, constrained.reference);
 
   const std::pair<const char*, std::pair<const PartitionedMatrix*, const PartitionedMatrix*>> cases[] = {
-      {"M", {&system.mass, &full.mass}}, {"K", {&system.stiffness, &full.stiffness}}, {"D", {&system.damping, &full.damping}}};
+      {"M", {&system.mass, &full.mass}},
+      {"K", {&system.stiffness, &full.stiffness}},
+      {"D", {&system.damping, &full.damping}}};
   for (const auto& [name, pair] : cases) {
     SCOPED_TRACE(name);
     const MatrixXd a = dense(pair.second->free);
@@ -273,8 +286,10 @@ TEST(ConstraintsDofMap, PartitionsEqualTheTransformedUnconstrainedMatrices) {
   // R: the rigid-body motion of the free DOFs, rows of G about the casing reference.
   for (std::size_t i = 0; i < system.size(); ++i) {
     const Vector3& x = constrained.model.nodes()[system.dofs.node_of(i)].position;
-    const Eigen::Matrix<double, 1, 6> expected = rigid(constrained.reference, x).row(system.dofs.direction_of(i));
-    EXPECT_LT((system.rigid_influence.row(static_cast<long>(i)) - expected).norm(), 1e-15) << system.dofs.label(i);
+    const Eigen::Matrix<double, 1, 6> expected =
+        rigid(constrained.reference, x).row(system.dofs.direction_of(i));
+    EXPECT_LT((system.rigid_influence.row(static_cast<long>(i)) - expected).norm(), 1e-15)
+        << system.dofs.label(i);
   }
 }
 
@@ -290,18 +305,23 @@ Model corner_frame(Joint joint, const Vector3& offset = Vector3::Zero(), double 
   const std::size_t mat = m.add_material(steel());
   const std::size_t rod = m.add_section(Section::circular_rod("rod", 10e-3));
   std::vector<std::size_t> nodes;
-  for (int i = 0; i <= 4; ++i) nodes.push_back(m.add_node("n" + std::to_string(i), {0.1 * i, 0, 0}));
+  for (int i = 0; i <= 4; ++i)
+    nodes.push_back(m.add_node("n" + std::to_string(i), {0.1 * i, 0, 0}));
   std::size_t corner = nodes.back();
   if (joint != Joint::merged) {
     corner = m.add_node("n4s", m.nodes()[nodes.back()].position + offset);
   }
   const Vector3 start = m.nodes()[corner].position;
   std::vector<std::size_t> leg{corner};
-  for (int i = 1; i <= 4; ++i) leg.push_back(m.add_node("n" + std::to_string(4 + i), start + Vector3(0, 0.1 * i, 0)));
-  for (int i = 0; i < 4; ++i) m.add_beam({"a" + std::to_string(i), {nodes[i], nodes[i + 1]}, rod, mat, Vector3::UnitZ()});
-  for (int i = 0; i < 4; ++i) m.add_beam({"b" + std::to_string(i), {leg[i], leg[i + 1]}, rod, mat, Vector3::UnitZ()});
+  for (int i = 1; i <= 4; ++i)
+    leg.push_back(m.add_node("n" + std::to_string(4 + i), start + Vector3(0, 0.1 * i, 0)));
+  for (int i = 0; i < 4; ++i)
+    m.add_beam({"a" + std::to_string(i), {nodes[i], nodes[i + 1]}, rod, mat, Vector3::UnitZ()});
+  for (int i = 0; i < 4; ++i)
+    m.add_beam({"b" + std::to_string(i), {leg[i], leg[i + 1]}, rod, mat, Vector3::UnitZ()});
   m.add_rigid_body({"tip", corner, 0.2, Vector3(1e-5, 2e-5, 3e-5).asDiagonal(), Vector3(0.01, 0.0, 0.02)});
-  if (joint == Joint::rigid_link) m.add_rigid_link({"joint", nodes.back(), corner});
+  if (joint == Joint::rigid_link)
+    m.add_rigid_link({"joint", nodes.back(), corner});
   if (joint == Joint::none) {
     // No mechanical joint: a bushing of zero stiffness and damping adds exact zeros to K and D
     // but keeps the model one part for assemble()'s connectivity check.
@@ -315,7 +335,8 @@ Model corner_frame(Joint joint, const Vector3& offset = Vector3::Zero(), double 
     const std::size_t stiff = m.add_material({"stiff", stiffness_factor * base.youngs_modulus,
                                               stiffness_factor * base.shear_modulus, 0.0});  // massless
     Beam beam{"joint", {nodes.back(), corner}, rod, stiff, Vector3::UnitZ()};
-    if (std::abs(offset.normalized().dot(Vector3::UnitZ())) > 0.9) beam.orientation = Vector3::UnitX();
+    if (std::abs(offset.normalized().dot(Vector3::UnitZ())) > 0.9)
+      beam.orientation = Vector3::UnitX();
     beam.rotary_inertia = false;
     m.add_beam(beam);
   }
@@ -335,11 +356,13 @@ TEST(ConstraintsRigidLink, CoincidentSlaveEqualsMergedNode) {
   const System merged = assemble(corner_frame(Joint::merged));
   const System linked = assemble(corner_frame(Joint::rigid_link));
   ASSERT_EQ(merged.size(), linked.size());
-  for (std::size_t i = 0; i < merged.size(); ++i) EXPECT_EQ(merged.dofs.label(i), linked.dofs.label(i));
+  for (std::size_t i = 0; i < merged.size(); ++i)
+    EXPECT_EQ(merged.dofs.label(i), linked.dofs.label(i));
   EXPECT_TRUE(dense(merged.stiffness.free) == dense(linked.stiffness.free));
   EXPECT_TRUE(dense(merged.mass.free) == dense(linked.mass.free));
   const ModalBasis a = modes_of(merged, 10), b = modes_of(linked, 10);
-  for (int i = 0; i < 10; ++i) EXPECT_NEAR(b.omega(i) / a.omega(i), 1.0, 1e-10) << "mode " << i + 1;
+  for (int i = 0; i < 10; ++i)
+    EXPECT_NEAR(b.omega(i) / a.omega(i), 1.0, 1e-10) << "mode " << i + 1;
 }
 
 // An offset slave: the linked model equals T^T K T of the same model without the link (the legs
@@ -359,7 +382,8 @@ TEST(ConstraintsRigidLink, OffsetSlaveEqualsTransformedModel) {
     const std::string& label = separate.dofs.label(i);
     const int dir = separate.dofs.direction_of(i);
     if (label.rfind("n4s.", 0) == 0) {
-      for (int k = 0; k < 6; ++k) t(static_cast<long>(i), free_index.at(std::string("n4.") + direction_name(k))) = g(dir, k);
+      for (int k = 0; k < 6; ++k)
+        t(static_cast<long>(i), free_index.at(std::string("n4.") + direction_name(k))) = g(dir, k);
     } else {
       t(static_cast<long>(i), free_index.at(label)) = 1.0;
     }
@@ -386,7 +410,8 @@ TEST(ConstraintsRigidLink, OffsetSlaveIsTheLimitOfAStiffBeam) {
   auto difference = [&](double factor) {
     const ModalBasis beam = modes_of(assemble(corner_frame(Joint::stiff_beam, offset, factor)), 8);
     double worst = 0.0;
-    for (int i = 0; i < 8; ++i) worst = std::max(worst, std::abs(beam.omega(i) / link.omega(i) - 1.0));
+    for (int i = 0; i < 8; ++i)
+      worst = std::max(worst, std::abs(beam.omega(i) / link.omega(i) - 1.0));
     return worst;
   };
   const double d2 = difference(1e2), d4 = difference(1e4);
@@ -417,9 +442,12 @@ Model casing_frame(const Vector3& reference, bool attached = true) {
   std::vector<std::size_t> t{m.add_node("t0", corners[0])};
   for (int leg = 0; leg < 3; ++leg)
     for (int i = 1; i <= 4; ++i)
-      t.push_back(m.add_node("t" + std::to_string(t.size()), corners[leg] + (corners[leg + 1] - corners[leg]) * (i / 4.0)));
+      t.push_back(m.add_node("t" + std::to_string(t.size()),
+                             corners[leg] + (corners[leg + 1] - corners[leg]) * (i / 4.0)));
   for (std::size_t i = 0; i + 1 < t.size(); ++i) {
-    m.add_tube({"tube" + std::to_string(i), {t[i], t[i + 1]}, tube, mat, Vector3::UnitY(), BeamTheory::timoshenko}, water);
+    m.add_tube(
+        {"tube" + std::to_string(i), {t[i], t[i + 1]}, tube, mat, Vector3::UnitY(), BeamTheory::timoshenko},
+        water);
   }
   RigidBody magnet{"magnet", t[6], 0.05, Matrix3::Zero(), Vector3(0.01, 0.02, -0.01)};
   const Matrix3 turn = Eigen::AngleAxisd(0.7, Vector3(1, 1, 0).normalized()).toRotationMatrix();
@@ -469,7 +497,8 @@ Matrix6 rigid_body_mass_about(const Model& model, const Vector3& p) {
                per_length * std::pow(length, 3) / 12.0 * (Matrix3::Identity() - t * t.transpose());
   };
   const auto section_rotary = [&](const Beam& beam) {
-    if (!beam.rotary_inertia) return;
+    if (!beam.rotary_inertia)
+      return;
     const Section& s = model.sections()[beam.section];
     const double rho = model.materials()[beam.material].density;
     const Vector3 a = model.nodes()[beam.nodes[0]].position, b = model.nodes()[beam.nodes[1]].position;
@@ -477,8 +506,8 @@ Matrix6 rigid_body_mass_about(const Model& model, const Vector3& p) {
     const Vector3 ey = (beam.orientation - beam.orientation.dot(ex) * ex).normalized();
     const Vector3 ez = ex.cross(ey);
     inertia += (b - a).norm() * rho *
-               ((s.second_moment_y + s.second_moment_z) * ex * ex.transpose() + s.second_moment_y * ey * ey.transpose() +
-                s.second_moment_z * ez * ez.transpose());
+               ((s.second_moment_y + s.second_moment_z) * ex * ex.transpose() +
+                s.second_moment_y * ey * ey.transpose() + s.second_moment_z * ez * ez.transpose());
   };
   const auto& x = [&](std::size_t node) { return model.nodes()[node].position; };
   for (const Beam& beam : model.beams()) {
@@ -489,8 +518,9 @@ Matrix6 rigid_body_mass_about(const Model& model, const Vector3& p) {
   for (const Tube& tube : model.tubes()) {
     const Beam& beam = tube.beam;
     const Section& s = model.sections()[beam.section];
-    line(x(beam.nodes[0]), x(beam.nodes[1]),
-         model.materials()[beam.material].density * s.area + model.fluids()[tube.fluid].density * s.bore_area);
+    line(
+        x(beam.nodes[0]), x(beam.nodes[1]),
+        model.materials()[beam.material].density * s.area + model.fluids()[tube.fluid].density * s.bore_area);
     section_rotary(beam);
   }
   for (const Truss& truss : model.trusses()) {
@@ -531,7 +561,8 @@ TEST(ConstraintsCasing, RigidInfluenceIsTheRigidBodyField) {
   for (std::size_t i = 0; i < system.size(); ++i) {
     const Vector3& x = model.nodes()[system.dofs.node_of(i)].position;
     const Eigen::Matrix<double, 1, 6> expected = rigid(kReference, x).row(system.dofs.direction_of(i));
-    EXPECT_LT((system.rigid_influence.row(static_cast<long>(i)) - expected).norm(), 1e-15) << system.dofs.label(i);
+    EXPECT_LT((system.rigid_influence.row(static_cast<long>(i)) - expected).norm(), 1e-15)
+        << system.dofs.label(i);
   }
 }
 
@@ -559,14 +590,18 @@ TEST(ConstraintsCasing, InertiaLoadGivesTheRigidBodyMass) {
     const Matrix6 expected = rigid_body_mass_about(model, reference);
     const double total = expected(0, 0);
     EXPECT_NEAR(total, 0.2285, 1e-3);  // tubes 0.149 kg with water, bodies 0.07, arm 0.0085, brace 0.0012
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(computed(i, i), total, 1e-13 * total);
+    for (int i = 0; i < 3; ++i)
+      EXPECT_NEAR(computed(i, i), total, 1e-13 * total);
     const Matrix3 tt = computed.topLeftCorner<3, 3>(), tr = computed.topRightCorner<3, 3>();
     const Matrix3 rt = computed.bottomLeftCorner<3, 3>(), rr = computed.bottomRightCorner<3, 3>();
-    const Matrix3 first_moment = expected.topRightCorner<3, 3>(), inertia = expected.bottomRightCorner<3, 3>();
+    const Matrix3 first_moment = expected.topRightCorner<3, 3>(),
+                  inertia = expected.bottomRightCorner<3, 3>();
     EXPECT_LT((tt - expected.topLeftCorner<3, 3>()).norm(), 1e-13 * total);
     EXPECT_LT((tr - first_moment).norm(), 1e-12 * first_moment.norm());
     EXPECT_LT((rt + first_moment).norm(), 1e-12 * first_moment.norm());  // [S]x = -(-[S]x)
-    EXPECT_LT((rr - inertia).norm(), 1e-12 * inertia.norm()) << "computed\n" << rr << "\nexpected\n" << inertia;
+    EXPECT_LT((rr - inertia).norm(), 1e-12 * inertia.norm()) << "computed\n"
+                                                             << rr << "\nexpected\n"
+                                                             << inertia;
     RecordProperty("inertia_relative_error", sci((rr - inertia).norm() / inertia.norm()));
     RecordProperty("first_moment_relative_error", sci((tr - first_moment).norm() / first_moment.norm()));
     RecordProperty("total_mass_kg", sci(total));
@@ -588,12 +623,14 @@ TEST(ConstraintsCasing, InertiaLoadEqualsThatOfTheFreeModel) {
   const MatrixXd free_load = dense(floating.mass.free) * floating.rigid_influence;
   const auto rows = label_index(floating.dofs);
   MatrixXd expected(load.rows(), 6);
-  for (std::size_t i = 0; i < attached.size(); ++i) expected.row(static_cast<long>(i)) = free_load.row(rows.at(attached.dofs.label(i)));
+  for (std::size_t i = 0; i < attached.size(); ++i)
+    expected.row(static_cast<long>(i)) = free_load.row(rows.at(attached.dofs.label(i)));
   EXPECT_LT(relative(load, expected), 1e-13);
   // The free model's R is its rigid-body field: K R = 0 and R^T M R the rigid-body mass.
   const MatrixXd kr = dense(floating.stiffness.free) * floating.rigid_influence;
   EXPECT_LT(kr.norm(), 1e-10 * dense(floating.stiffness.free).norm());
-  const MatrixXd rmr = floating.rigid_influence.transpose() * dense(floating.mass.free) * floating.rigid_influence;
+  const MatrixXd rmr =
+      floating.rigid_influence.transpose() * dense(floating.mass.free) * floating.rigid_influence;
   EXPECT_LT(relative(rmr, rigid_body_mass_about(floating_model, kReference)), 1e-12);
 }
 
@@ -608,8 +645,9 @@ TEST(ConstraintsCasing, MovingTheReferencePointTransformsOnlyRotationColumns) {
   EXPECT_TRUE(b.rigid_influence.leftCols<3>() == a.rigid_influence.leftCols<3>());
   EXPECT_LT(relative(b.rigid_influence, a.rigid_influence * h), 1e-15);
   EXPECT_GT((b.rigid_influence.rightCols<3>() - a.rigid_influence.rightCols<3>()).norm(), 0.1);
-  for (const auto& [name, pa, pb] : {std::tuple{"M", &a.mass, &b.mass}, std::tuple{"K", &a.stiffness, &b.stiffness},
-                                      std::tuple{"D", &a.damping, &b.damping}, std::tuple{"C1", &a.coriolis, &b.coriolis}}) {
+  for (const auto& [name, pa, pb] :
+       {std::tuple{"M", &a.mass, &b.mass}, std::tuple{"K", &a.stiffness, &b.stiffness},
+        std::tuple{"D", &a.damping, &b.damping}, std::tuple{"C1", &a.coriolis, &b.coriolis}}) {
     SCOPED_TRACE(name);
     EXPECT_TRUE(dense(pa->free) == dense(pb->free)) << "free partition changed with the reference point";
     const MatrixXd a12 = dense(pa->casing), b12 = dense(pb->casing);
@@ -628,12 +666,14 @@ TEST(ConstraintsDamping, RayleighIsExactOnTheFreePartition) {
   const System system = assemble(mixed_model(true, alpha, beta, false).model);
   const MatrixXd m = dense(system.mass.free), k = dense(system.stiffness.free);
   const MatrixXd expected = alpha * m + beta * k;
-  EXPECT_TRUE(dense(system.damping.free) == expected) << "max |D - (aM + bK)| = "
-                                                      << (dense(system.damping.free) - expected).cwiseAbs().maxCoeff();
+  EXPECT_TRUE(dense(system.damping.free) == expected)
+      << "max |D - (aM + bK)| = " << (dense(system.damping.free) - expected).cwiseAbs().maxCoeff();
   EXPECT_GT(expected.norm(), 0.0);
-  EXPECT_LT(relative(dense(system.damping.casing), alpha * dense(system.mass.casing) + beta * dense(system.stiffness.casing)),
+  EXPECT_LT(relative(dense(system.damping.casing),
+                     alpha * dense(system.mass.casing) + beta * dense(system.stiffness.casing)),
             1e-14);
-  EXPECT_LT(relative(system.damping.casing_casing, alpha * system.mass.casing_casing + beta * system.stiffness.casing_casing),
+  EXPECT_LT(relative(system.damping.casing_casing,
+                     alpha * system.mass.casing_casing + beta * system.stiffness.casing_casing),
             1e-15);
   // Without Rayleigh damping and dampers, D is empty.
   const System undamped = assemble(mixed_model(true).model);
@@ -661,13 +701,15 @@ TEST(ConstraintsDamping, BushingDampingAppearsInD) {
     b.name = "damper";
     b.nodes = {ground, tip};
     b.stiffness = spd6(1e4, 10, 8);
-    if (damper) b.damping = db;
+    if (damper)
+      b.damping = db;
     b.frame = frame;
     b.location = location;
     m.add_bushing(b);
     m.fix(root);
     m.fix(ground);
-    if (alpha != 0.0 || beta != 0.0) m.set_rayleigh_damping(alpha, beta);
+    if (alpha != 0.0 || beta != 0.0)
+      m.set_rayleigh_damping(alpha, beta);
     return m;
   };
   Matrix6 q = Matrix6::Zero();
@@ -694,7 +736,8 @@ TEST(ConstraintsDamping, BushingDampingAppearsInD) {
 void expect_exactly_symmetric(const SparseMatrix& a, const char* name) {
   const MatrixXd d = dense(a);
   const double asymmetry = (d - d.transpose()).cwiseAbs().maxCoeff();
-  EXPECT_EQ(asymmetry, 0.0) << name << ": max |A - A^T| = " << asymmetry << " (max |A| = " << d.cwiseAbs().maxCoeff() << ")";
+  EXPECT_EQ(asymmetry, 0.0) << name << ": max |A - A^T| = " << asymmetry
+                            << " (max |A| = " << d.cwiseAbs().maxCoeff() << ")";
 }
 
 TEST(ConstraintsSymmetry, MassStiffnessDampingAreExactlySymmetric) {
@@ -743,11 +786,11 @@ TEST(ConstraintsSymmetry, ElementBetweenSlavesOfOneMasterIsExactlySymmetric) {
 
 // A fresh directory under the system's temporary directory, removed at the end of the test.
 class ExportMatrixMarket : public testing::Test {
-protected:
+ protected:
   void SetUp() override {
     const auto* info = testing::UnitTest::GetInstance()->current_test_info();
-    directory_ = fs::temp_directory_path() /
-                 ("cmfm_export_" + std::to_string(::getpid()) + "_" + info->name());
+    directory_ =
+        fs::temp_directory_path() / ("cmfm_export_" + std::to_string(::getpid()) + "_" + info->name());
     fs::remove_all(directory_);
     fs::create_directories(directory_);
   }
@@ -759,7 +802,8 @@ protected:
   std::vector<std::string> partial_files() const {
     std::vector<std::string> out;
     for (const auto& entry : fs::recursive_directory_iterator(directory_)) {
-      if (entry.path().string().find(".partial") != std::string::npos) out.push_back(entry.path().string());
+      if (entry.path().string().find(".partial") != std::string::npos)
+        out.push_back(entry.path().string());
     }
     return out;
   }
@@ -775,7 +819,8 @@ SparseMatrix load(const fs::path& path) {
 std::vector<std::string> lines_of(const fs::path& path) {
   std::ifstream in(path);
   std::vector<std::string> out;
-  for (std::string line; std::getline(in, line);) out.push_back(line);
+  for (std::string line; std::getline(in, line);)
+    out.push_back(line);
   return out;
 }
 
@@ -784,31 +829,39 @@ TEST_F(ExportMatrixMarket, RoundTripIsBitwiseAndDofsCsvHasOneRowPerDof) {
   const System system = assemble(model);
   export_matrix_market(system, (directory_ / "out").string());
   const fs::path out = directory_ / "out";  // created by the export
-  for (const char* file : {"M.mtx", "D.mtx", "K.mtx", "C1.mtx", "N2.mtx", "Np.mtx", "M12.mtx", "D12.mtx", "K12.mtx",
-                           "C1_12.mtx", "N2_12.mtx", "Np_12.mtx", "R.mtx", "dofs.csv"}) {
+  for (const char* file : {"M.mtx", "D.mtx", "K.mtx", "C1.mtx", "N2.mtx", "Np.mtx", "M12.mtx", "D12.mtx",
+                           "K12.mtx", "C1_12.mtx", "N2_12.mtx", "Np_12.mtx", "R.mtx", "dofs.csv"}) {
     EXPECT_TRUE(fs::is_regular_file(out / file)) << file;
   }
   EXPECT_TRUE(partial_files().empty());
 
   const std::pair<const char*, const SparseMatrix*> matrices[] = {
-      {"M.mtx", &system.mass.free},         {"K.mtx", &system.stiffness.free},
-      {"D.mtx", &system.damping.free},      {"C1.mtx", &system.coriolis.free},
-      {"N2.mtx", &system.flow_stiffness.free}, {"Np.mtx", &system.pressure_stiffness.free},
-      {"M12.mtx", &system.mass.casing},     {"K12.mtx", &system.stiffness.casing},
-      {"C1_12.mtx", &system.coriolis.casing}, {"Np_12.mtx", &system.pressure_stiffness.casing}};
+      {"M.mtx", &system.mass.free},
+      {"K.mtx", &system.stiffness.free},
+      {"D.mtx", &system.damping.free},
+      {"C1.mtx", &system.coriolis.free},
+      {"N2.mtx", &system.flow_stiffness.free},
+      {"Np.mtx", &system.pressure_stiffness.free},
+      {"M12.mtx", &system.mass.casing},
+      {"K12.mtx", &system.stiffness.casing},
+      {"C1_12.mtx", &system.coriolis.casing},
+      {"Np_12.mtx", &system.pressure_stiffness.casing}};
   for (const auto& [file, matrix] : matrices) {
     SCOPED_TRACE(file);
     const SparseMatrix back = load(out / file);
     ASSERT_EQ(back.rows(), matrix->rows());
     ASSERT_EQ(back.cols(), matrix->cols());
     // Bitwise: 17 significant digits make every double round-trip.
-    EXPECT_TRUE(dense(back) == dense(*matrix)) << "max difference " << (dense(back) - dense(*matrix)).cwiseAbs().maxCoeff();
+    EXPECT_TRUE(dense(back) == dense(*matrix))
+        << "max difference " << (dense(back) - dense(*matrix)).cwiseAbs().maxCoeff();
     const std::vector<std::string> lines = lines_of(out / file);
     ASSERT_GE(lines.size(), 2u);
     std::istringstream header(lines[0]);
     std::vector<std::string> tokens;
-    for (std::string token; header >> token;) tokens.push_back(token);
-    EXPECT_EQ(tokens, (std::vector<std::string>{"%%MatrixMarket", "matrix", "coordinate", "real", "general"})) << lines[0];
+    for (std::string token; header >> token;)
+      tokens.push_back(token);
+    EXPECT_EQ(tokens, (std::vector<std::string>{"%%MatrixMarket", "matrix", "coordinate", "real", "general"}))
+        << lines[0];
     std::istringstream sizes(lines[1]);
     long rows = 0, cols = 0, nnz = 0;
     sizes >> rows >> cols >> nnz;
@@ -870,7 +923,8 @@ TEST_F(ExportMatrixMarket, UnwritablePathsThrowAndLeaveNoPartialFile) {
 }
 
 TEST_F(ExportMatrixMarket, ReadOnlyDirectoryThrowsAndLeavesNoPartialFile) {
-  if (::geteuid() == 0) GTEST_SKIP() << "running as root: directory permissions do not stop writes";
+  if (::geteuid() == 0)
+    GTEST_SKIP() << "running as root: directory permissions do not stop writes";
   const System system = assemble(mixed_model(true).model);
   const fs::path out = directory_ / "readonly";
   fs::create_directories(out);
@@ -906,7 +960,8 @@ TEST_F(ExportMatrixMarket, WriteFailingMidwayThrowsAndLeavesNoFile) {
   ::setrlimit(RLIMIT_FSIZE, &saved);  // restore before any output
   std::signal(SIGXFSZ, previous);
   EXPECT_TRUE(threw_input_error) << "no InputError (" << message << "); the file on disk has "
-                                 << (fs::exists(path) ? std::to_string(fs::file_size(path)) : std::string("no"))
+                                 << (fs::exists(path) ? std::to_string(fs::file_size(path))
+                                                      : std::string("no"))
                                  << " bytes";
   EXPECT_FALSE(fs::exists(path)) << "a truncated M.mtx was left in place";
   EXPECT_TRUE(partial_files().empty());
@@ -931,12 +986,15 @@ TEST_F(ExportMatrixMarket, DofsCsvSurvivesACommaInANodeName) {
     int count = 1;
     bool quoted = false;
     for (char ch : row) {
-      if (ch == '"') quoted = !quoted;
-      if (ch == ',' && !quoted) ++count;
+      if (ch == '"')
+        quoted = !quoted;
+      if (ch == ',' && !quoted)
+        ++count;
     }
     return count;
   };
-  for (std::size_t i = 0; i < csv.size(); ++i) EXPECT_EQ(fields(csv[i]), 3) << csv[i];
+  for (std::size_t i = 0; i < csv.size(); ++i)
+    EXPECT_EQ(fields(csv[i]), 3) << csv[i];
 }
 
 }  // namespace

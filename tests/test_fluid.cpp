@@ -29,8 +29,12 @@ using Eigen::VectorXd;
 const Section kTube = Section::circular_tube("tube", 0.01, 0.001);
 constexpr double kWater = 1000.0;  // rho_f [kg/m^3]
 
-Fluid fluid_of(double density) { return Fluid{"fluid", density, 0.0}; }
-double flexural_rigidity(const Section& s, const Material& m) { return m.youngs_modulus * s.second_moment_z; }
+Fluid fluid_of(double density) {
+  return Fluid{"fluid", density, 0.0};
+}
+double flexural_rigidity(const Section& s, const Material& m) {
+  return m.youngs_modulus * s.second_moment_z;
+}
 
 // Phi for a dimensionless flow velocity u.
 double mass_flow_for(double u, double length, double fluid_density, const Section& s, const Material& m) {
@@ -43,8 +47,12 @@ std::ostream& report() {
   return std::cout << "[ measured ] ";
 }
 
-MatrixXd dense(const SparseMatrix& a) { return MatrixXd(a); }
-MatrixXd symmetric_part(const MatrixXd& a) { return 0.5 * (a + a.transpose()); }
+MatrixXd dense(const SparseMatrix& a) {
+  return MatrixXd(a);
+}
+MatrixXd symmetric_part(const MatrixXd& a) {
+  return 0.5 * (a + a.transpose());
+}
 
 // All eigenvalues (ascending) of k v = lambda m v, k symmetric, m symmetric positive definite.
 VectorXd generalized_eigenvalues(const MatrixXd& k, const MatrixXd& m) {
@@ -52,29 +60,35 @@ VectorXd generalized_eigenvalues(const MatrixXd& k, const MatrixXd& m) {
   EXPECT_EQ(solver.info(), Eigen::Success);
   return solver.eigenvalues();
 }
-double lowest_eigenvalue(const MatrixXd& k, const MatrixXd& m) { return generalized_eigenvalues(k, m)(0); }
+double lowest_eigenvalue(const MatrixXd& k, const MatrixXd& m) {
+  return generalized_eigenvalues(k, m)(0);
+}
 
 // The free DOFs whose direction (0..5 = ux..rz) is in `directions`.
 std::vector<long> free_dofs_of(const System& system, std::initializer_list<int> directions) {
   std::vector<long> out;
   for (std::size_t dof = 0; dof < system.size(); ++dof)
     for (int d : directions)
-      if (system.dofs.direction_of(dof) == d) out.push_back(static_cast<long>(dof));
+      if (system.dofs.direction_of(dof) == d)
+        out.push_back(static_cast<long>(dof));
   return out;
 }
 // The complement of `dofs` among the free DOFs.
 std::vector<long> other_dofs(const System& system, const std::vector<long>& dofs) {
   std::vector<bool> in(system.size(), false);
-  for (long d : dofs) in[static_cast<std::size_t>(d)] = true;
+  for (long d : dofs)
+    in[static_cast<std::size_t>(d)] = true;
   std::vector<long> out;
   for (std::size_t d = 0; d < system.size(); ++d)
-    if (!in[d]) out.push_back(static_cast<long>(d));
+    if (!in[d])
+      out.push_back(static_cast<long>(d));
   return out;
 }
 MatrixXd block(const MatrixXd& a, const std::vector<long>& rows, const std::vector<long>& columns) {
   MatrixXd out(static_cast<long>(rows.size()), static_cast<long>(columns.size()));
   for (std::size_t i = 0; i < rows.size(); ++i)
-    for (std::size_t j = 0; j < columns.size(); ++j) out(static_cast<long>(i), static_cast<long>(j)) = a(rows[i], columns[j]);
+    for (std::size_t j = 0; j < columns.size(); ++j)
+      out(static_cast<long>(i), static_cast<long>(j)) = a(rows[i], columns[j]);
   return out;
 }
 
@@ -92,8 +106,10 @@ double first_crossing(const std::function<double(double)>& f, double start, doub
                       double tolerance) {
   for (double x = start; x < end + 0.5 * step; x += step) {
     const double next = std::min(x + step, end);
-    if (f(next) <= 0) return bisect(f, x, next, tolerance);
-    if (next >= end) break;
+    if (f(next) <= 0)
+      return bisect(f, x, next, tolerance);
+    if (next >= end)
+      break;
   }
   return std::numeric_limits<double>::quiet_NaN();
 }
@@ -109,16 +125,18 @@ double first_crossing(const std::function<double(double)>& f, double start, doub
 // factor in N (a factor 2 in P moves u by 41 %, a wrong sign makes the pipe stiffer). Both force
 // models must agree: a straight pipe has no steady load.
 
-System straight_pipe(End start, End finish, int elements, FluidForceModel forces, double fluid_density = kWater,
-                     bool rotary_inertia = true, double length = 1.0) {
+System straight_pipe(End start, End finish, int elements, FluidForceModel forces,
+                     double fluid_density = kWater, bool rotary_inertia = true, double length = 1.0) {
   const Fluid fluid = fluid_of(fluid_density);
-  StraightMember member = straight_member(length, elements, kTube, steel(), start, finish, BeamTheory::euler_bernoulli,
-                                          Vector3::UnitX(), Vector3::UnitZ(), &fluid, rotary_inertia);
+  StraightMember member =
+      straight_member(length, elements, kTube, steel(), start, finish, BeamTheory::euler_bernoulli,
+                      Vector3::UnitX(), Vector3::UnitZ(), &fluid, rotary_inertia);
   return assemble(member.model, {forces});
 }
 
 // Lowest eigenvalue of K + sym(Phi^2 N2 + p Np) against M, from operating_stiffness.
-double lowest_operating_eigenvalue(const System& system, const MatrixXd& mass, double mass_flow, double pressure) {
+double lowest_operating_eigenvalue(const System& system, const MatrixXd& mass, double mass_flow,
+                                   double pressure) {
   return lowest_eigenvalue(symmetric_part(dense(system.operating_stiffness(mass_flow, pressure))), mass);
 }
 
@@ -137,7 +155,7 @@ TEST(FluidStraightPipe, PinnedPinnedDivergesAtUEqualsPi) {
     const System system = straight_pipe(End::pinned, End::pinned, 20, forces);
     const double u = critical_u(system, 1.0, 0.5 * M_PI, 1.5 * M_PI);
     report() << "pinned-pinned u_cr / pi = " << u / M_PI
-              << (forces == FluidForceModel::combined ? " (combined)" : " (conventional)") << "\n";
+             << (forces == FluidForceModel::combined ? " (combined)" : " (conventional)") << "\n";
     EXPECT_NEAR(u / M_PI, 1.0, 5e-3);
   }
 }
@@ -147,7 +165,7 @@ TEST(FluidStraightPipe, ClampedClampedDivergesAtUEqualsTwoPi) {
     const System system = straight_pipe(End::clamped, End::clamped, 20, forces);
     const double u = critical_u(system, 1.0, 1.5 * M_PI, 2.5 * M_PI);
     report() << "clamped-clamped u_cr / (2 pi) = " << u / (2 * M_PI)
-              << (forces == FluidForceModel::combined ? " (combined)" : " (conventional)") << "\n";
+             << (forces == FluidForceModel::combined ? " (combined)" : " (conventional)") << "\n";
     EXPECT_NEAR(u / (2 * M_PI), 1.0, 5e-3);
   }
 }
@@ -191,10 +209,13 @@ TEST(FluidStraightPipe, PressureActsLikeTheCentrifugalTerm) {
   // Adding N to K rounds at eps |K| (|K| / |N| ~ 1e5 here), hence the bound relative to |K|.
   const double phi = 0.3, p = 1e6;
   const MatrixXd k = dense(system.stiffness.free);
-  EXPECT_LT((dense(system.operating_stiffness(phi, p)) - (k + phi * phi * n2 + p * np)).norm(), 1e-14 * k.norm());
+  EXPECT_LT((dense(system.operating_stiffness(phi, p)) - (k + phi * phi * n2 + p * np)).norm(),
+            1e-14 * k.norm());
 
   const double unit = ei / (af * 1.0 * 1.0);  // p of p A_f L^2 / EI = 1
-  auto pressure_only = [&](double pi_p) { return lowest_operating_eigenvalue(system, mass, 0.0, pi_p * unit); };
+  auto pressure_only = [&](double pi_p) {
+    return lowest_operating_eigenvalue(system, mass, 0.0, pi_p * unit);
+  };
   const double pi_cr = bisect(pressure_only, 2 * M_PI * M_PI, 6 * M_PI * M_PI, 1e-9);
   report() << "clamped-clamped p_cr A_f L^2 / (4 pi^2 EI) = " << pi_cr / (4 * M_PI * M_PI) << "\n";
   EXPECT_NEAR(pi_cr / (4 * M_PI * M_PI), 1.0, 5e-3);
@@ -218,9 +239,10 @@ TEST(FluidStraightPipe, CombinedEqualsConventionalWithoutSteadyLoad) {
     const System combined = straight_pipe(End::clamped, finish, 20, FluidForceModel::combined);
     const System conventional = straight_pipe(End::clamped, finish, 20, FluidForceModel::conventional);
     const MatrixXd a = dense(combined.flow_stiffness.free), b = dense(conventional.flow_stiffness.free);
-    const MatrixXd pa = dense(combined.pressure_stiffness.free), pb = dense(conventional.pressure_stiffness.free);
+    const MatrixXd pa = dense(combined.pressure_stiffness.free),
+                   pb = dense(conventional.pressure_stiffness.free);
     report() << "straight pipe |N2(combined) - N2(conventional)| / |N2| = " << (a - b).norm() / b.norm()
-              << ", Np: " << (pa - pb).norm() / pb.norm() << "\n";
+             << ", Np: " << (pa - pb).norm() / pb.norm() << "\n";
     EXPECT_LE((a - b).norm(), 1e-14 * b.norm());
     EXPECT_LE((pa - pb).norm(), 1e-14 * pb.norm());
   }
@@ -238,8 +260,9 @@ TEST(FluidStraightPipe, CombinedEqualsConventionalWithoutSteadyLoad) {
 TEST(FluidStraightPipe, FreeFloatingStraightPipeNeedsNoStaticSolve) {
   const Fluid fluid = fluid_of(kWater);
   for (auto [elements, length] : {std::pair<int, double>{3, 1.0}, {5, 0.3}, {5, 1.0}}) {
-    StraightMember member = straight_member(length, elements, kTube, steel(), End::free, End::free,
-                                            BeamTheory::euler_bernoulli, Vector3(1, 1, 0), Vector3::UnitZ(), &fluid);
+    StraightMember member =
+        straight_member(length, elements, kTube, steel(), End::free, End::free, BeamTheory::euler_bernoulli,
+                        Vector3(1, 1, 0), Vector3::UnitZ(), &fluid);
     const System conventional = assemble(member.model, {FluidForceModel::conventional});
     try {
       const System combined = assemble(member.model, {FluidForceModel::combined});
@@ -265,7 +288,8 @@ Model semicircle_model(int elements) {
   std::vector<std::size_t> nodes;
   for (int i = 0; i <= elements; ++i) {
     const double angle = M_PI * i / elements;
-    nodes.push_back(model.add_node("n" + std::to_string(i), kRadius * Vector3(std::cos(angle), std::sin(angle), 0)));
+    nodes.push_back(
+        model.add_node("n" + std::to_string(i), kRadius * Vector3(std::cos(angle), std::sin(angle), 0)));
   }
   for (int i = 0; i < elements; ++i) {
     model.add_tube(Beam{"t" + std::to_string(i), {nodes[i], nodes[i + 1]}, sec, mat, Vector3::UnitZ()}, fl);
@@ -283,7 +307,9 @@ struct Semicircle {
   double length;
 };
 
-Semicircle semicircle(int elements, FluidForceModel forces) { return Semicircle(elements, forces); }
+Semicircle semicircle(int elements, FluidForceModel forces) {
+  return Semicircle(elements, forces);
+}
 
 // In-plane (ux, uy, rz) and out-of-plane (uz, rx, ry) motion of a planar structure decouple.
 const std::initializer_list<int> kInPlane = {0, 1, 5};
@@ -358,8 +384,8 @@ TEST(FluidSemicircle, ConventionalModelDivergesAndConvergesWithRefinement) {
     in_plane[k] = conventional_divergence(plane_problem(s, kInPlane));
     out_of_plane[k] = conventional_divergence(plane_problem(s, kOutOfPlane));
     report() << "conventional semicircle, " << meshes[k] << " elements: u_cr in-plane = " << in_plane[k]
-              << " (" << in_plane[k] / M_PI << " pi), out-of-plane = " << out_of_plane[k] << " ("
-              << out_of_plane[k] / M_PI << " pi)\n";
+             << " (" << in_plane[k] / M_PI << " pi), out-of-plane = " << out_of_plane[k] << " ("
+             << out_of_plane[k] / M_PI << " pi)\n";
   }
   for (const double* u : {in_plane, out_of_plane}) {
     for (int k = 0; k < 3; ++k) {
@@ -376,7 +402,8 @@ TEST(FluidSemicircle, ConventionalModelDivergesAndConvergesWithRefinement) {
   const double in_extrapolated = in_plane[2] + (in_plane[2] - in_plane[1]) / 3;
   const double out_extrapolated = out_of_plane[2] + (out_of_plane[2] - out_of_plane[1]) / 3;
   report() << "conventional semicircle, extrapolated: u_cr in-plane = " << in_extrapolated / M_PI
-            << " pi (reference 3 pi), out-of-plane = " << out_extrapolated / M_PI << " pi (reference 1.570435 pi)\n";
+           << " pi (reference 3 pi), out-of-plane = " << out_extrapolated / M_PI
+           << " pi (reference 1.570435 pi)\n";
   EXPECT_NEAR(in_extrapolated / kInPlaneConventional, 1.0, 1e-3);
   EXPECT_NEAR(out_extrapolated / kOutOfPlaneConventional, 1.0, 1e-3);
 }
@@ -410,9 +437,9 @@ TEST(FluidSemicircle, CombinedModelDoesNotDiverge) {
       EXPECT_GT(ratio, 0.8) << "u / pi = " << u / M_PI;
     }
     report() << "combined semicircle (32 elements), "
-              << (directions.begin() == kInPlane.begin() ? "in-plane" : "out-of-plane")
-              << ": min over u <= 6 pi of lambda_1(u) / lambda_1(0) = " << smallest_ratio
-              << ", at 6 pi: " << p.lowest(6 * M_PI) / at_rest << "\n";
+             << (directions.begin() == kInPlane.begin() ? "in-plane" : "out-of-plane")
+             << ": min over u <= 6 pi of lambda_1(u) / lambda_1(0) = " << smallest_ratio
+             << ", at 6 pi: " << p.lowest(6 * M_PI) / at_rest << "\n";
   }
 }
 
@@ -428,8 +455,9 @@ TEST(FluidSemicircle, CombinedModelFrequenciesConvergeAtThreePi) {
     const Semicircle s = semicircle(n, FluidForceModel::combined);
     in_plane.push_back(plane_problem(s, kInPlane).eigenvalues(3 * M_PI).head(kModes).cwiseSqrt());
     out_of_plane.push_back(plane_problem(s, kOutOfPlane).eigenvalues(3 * M_PI).head(kModes).cwiseSqrt());
-    report() << "combined semicircle, " << n << " elements, u = 3 pi: omega in-plane = "
-              << in_plane.back().transpose() << " rad/s, out-of-plane = " << out_of_plane.back().transpose() << "\n";
+    report() << "combined semicircle, " << n
+             << " elements, u = 3 pi: omega in-plane = " << in_plane.back().transpose()
+             << " rad/s, out-of-plane = " << out_of_plane.back().transpose() << "\n";
   }
   for (const auto* omegas : {&in_plane, &out_of_plane}) {
     for (int i = 0; i < kModes; ++i) {
@@ -453,12 +481,15 @@ TEST(FluidSemicircle, UndampedModesSeparateThePlanes) {
   double lowest[2] = {-1, -1};  // in-plane, out-of-plane
   for (int i = 0; i < modes.count(); ++i) {
     double out_share = 0;
-    for (long d : out) out_share += modes.shapes(d, i) * modes.shapes(d, i);
+    for (long d : out)
+      out_share += modes.shapes(d, i) * modes.shapes(d, i);
     out_share /= modes.shapes.col(i).squaredNorm();
     // Exact decoupling: a mode is one plane's to the solver's tolerance.
-    EXPECT_TRUE(out_share < 1e-8 || out_share > 1 - 1e-8) << "mode " << i << " out-of-plane share " << out_share;
+    EXPECT_TRUE(out_share < 1e-8 || out_share > 1 - 1e-8)
+        << "mode " << i << " out-of-plane share " << out_share;
     const int plane = out_share > 0.5 ? 1 : 0;
-    if (lowest[plane] < 0) lowest[plane] = modes.eigenvalues[i];
+    if (lowest[plane] < 0)
+      lowest[plane] = modes.eigenvalues[i];
   }
   ASSERT_GT(lowest[0], 0);
   ASSERT_GT(lowest[1], 0);
@@ -486,7 +517,8 @@ TEST(FluidSemicircle, SteadyAxialForceIsThePipeForce) {
   constexpr int kElements = 32;
   const Semicircle combined = semicircle(kElements, FluidForceModel::combined);
   const Semicircle conventional = semicircle(kElements, FluidForceModel::conventional);
-  const MatrixXd delta = dense(combined.system.flow_stiffness.free) - dense(conventional.system.flow_stiffness.free);
+  const MatrixXd delta =
+      dense(combined.system.flow_stiffness.free) - dense(conventional.system.flow_stiffness.free);
 
   const System& system = combined.system;
   const long n = static_cast<long>(system.size());
@@ -495,15 +527,18 @@ TEST(FluidSemicircle, SteadyAxialForceIsThePipeForce) {
     const Beam& beam = tube.beam;
     const BeamProperties p = BeamProperties::of(combined.model, beam);
     const auto& nodes = combined.model.nodes();
-    const Matrix3 lambda = beam_frame(nodes[beam.nodes[0]].position, nodes[beam.nodes[1]].position, beam.orientation, beam.name);
+    const Matrix3 lambda =
+        beam_frame(nodes[beam.nodes[0]].position, nodes[beam.nodes[1]].position, beam.orientation, beam.name);
     const Matrix12 kg = rotate_to_global(beam_local_geometric_stiffness(p, 1.0), lambda);
     MatrixXd g = MatrixXd::Zero(n, n);
     for (int i = 0; i < 12; ++i) {
       const long row = system.dofs.free_dof(beam.nodes[i / 6], i % 6);
-      if (row < 0) continue;
+      if (row < 0)
+        continue;
       for (int j = 0; j < 12; ++j) {
         const long column = system.dofs.free_dof(beam.nodes[j / 6], j % 6);
-        if (column >= 0) g(row, column) += kg(i, j);
+        if (column >= 0)
+          g(row, column) += kg(i, j);
       }
     }
     unit.push_back(g);
@@ -512,20 +547,23 @@ TEST(FluidSemicircle, SteadyAxialForceIsThePipeForce) {
   VectorXd rhs(kElements);
   for (int i = 0; i < kElements; ++i) {
     rhs[i] = (unit[i].array() * delta.array()).sum();
-    for (int j = 0; j < kElements; ++j) normal(i, j) = (unit[i].array() * unit[j].array()).sum();
+    for (int j = 0; j < kElements; ++j)
+      normal(i, j) = (unit[i].array() * unit[j].array()).sum();
   }
   const VectorXd force = normal.ldlt().solve(rhs);
   MatrixXd fitted = MatrixXd::Zero(n, n);
-  for (int i = 0; i < kElements; ++i) fitted += force[i] * unit[i];
+  for (int i = 0; i < kElements; ++i)
+    fitted += force[i] * unit[i];
   EXPECT_LT((delta - fitted).norm(), 1e-10 * delta.norm()) << "N2 difference is not a sum of axial-force K_G";
 
   const double pipe_force = 1.0 / (kWater * kTube.bore_area);  // P per (kg/s)^2
   const double radius_of_gyration_squared = kTube.second_moment_z / kTube.area;
-  const double thrust = 2 * radius_of_gyration_squared / (kRadius * kRadius) / (M_PI / 2 - 4 / M_PI);  // H / P
+  const double thrust =
+      2 * radius_of_gyration_squared / (kRadius * kRadius) / (M_PI / 2 - 4 / M_PI);  // H / P
   const VectorXd ratio = force / pipe_force;
   report() << "semicircle (" << kElements << " elements) n_e / P: min " << ratio.minCoeff() << ", max "
-            << ratio.maxCoeff() << "; closed form 1 - H sin(theta)/P with H / P = " << thrust
-            << ", crown: " << 1 - thrust * std::cos(M_PI / (2 * kElements)) << "\n";
+           << ratio.maxCoeff() << "; closed form 1 - H sin(theta)/P with H / P = " << thrust
+           << ", crown: " << 1 - thrust * std::cos(M_PI / (2 * kElements)) << "\n";
   for (int i = 0; i < kElements; ++i) {
     const double theta = M_PI * (i + 0.5) / kElements;  // element midpoint direction
     EXPECT_NEAR(ratio[i], 1.0 - thrust * std::sin(theta), 0.02 * thrust) << "element " << i;
@@ -545,7 +583,8 @@ Model bent_tube(double fluid_density, bool free_outlet) {
   const std::size_t mat = model.add_material(steel());
   const std::size_t fl = model.add_fluid(fluid_of(fluid_density));
   const Matrix3 rotation = Eigen::AngleAxisd(0.7, Vector3(1, 2, 3).normalized()).toRotationMatrix();
-  const std::vector<Vector3> corners = {{0, 0, 0}, {0.2, 0, 0}, {0.25, 0.15, 0.05}, {0.1, 0.3, 0.2}, {0.1, 0.3, 0.45}, {-0.1, 0.35, 0.5}};
+  const std::vector<Vector3> corners = {{0, 0, 0},       {0.2, 0, 0},      {0.25, 0.15, 0.05},
+                                        {0.1, 0.3, 0.2}, {0.1, 0.3, 0.45}, {-0.1, 0.35, 0.5}};
   std::vector<std::size_t> nodes;
   nodes.push_back(model.add_node("n0", rotation * corners[0]));
   for (std::size_t c = 1; c < corners.size(); ++c) {
@@ -556,11 +595,13 @@ Model bent_tube(double fluid_density, bool free_outlet) {
   }
   for (std::size_t e = 0; e + 1 < nodes.size(); ++e) {
     const Vector3 axis = model.nodes()[nodes[e + 1]].position - model.nodes()[nodes[e]].position;
-    const Vector3 orientation = axis.cross(Vector3(0.31, -0.47, 0.83 + 0.1 * static_cast<double>(e))) + 0.2 * axis;
+    const Vector3 orientation =
+        axis.cross(Vector3(0.31, -0.47, 0.83 + 0.1 * static_cast<double>(e))) + 0.2 * axis;
     model.add_tube(Beam{"t" + std::to_string(e), {nodes[e], nodes[e + 1]}, sec, mat, orientation}, fl);
   }
   model.fix(nodes.front());
-  if (!free_outlet) model.fix(nodes.back());
+  if (!free_outlet)
+    model.fix(nodes.back());
   return model;
 }
 
@@ -601,8 +642,10 @@ TEST(FluidCoriolis, IndependentOfFluidDensity) {
     EXPECT_LE((a - b).norm(), 1e-15 * a.norm());
     // N2 does depend on it: P = Phi^2 / (rho_f A_f) per (kg/s)^2 (conventional: exactly 1000x).
     const System light_conventional = assemble(bent_tube(1.0, free_outlet), {FluidForceModel::conventional});
-    const System heavy_conventional = assemble(bent_tube(1000.0, free_outlet), {FluidForceModel::conventional});
-    const MatrixXd na = dense(light_conventional.flow_stiffness.free), nb = dense(heavy_conventional.flow_stiffness.free);
+    const System heavy_conventional =
+        assemble(bent_tube(1000.0, free_outlet), {FluidForceModel::conventional});
+    const MatrixXd na = dense(light_conventional.flow_stiffness.free),
+                   nb = dense(heavy_conventional.flow_stiffness.free);
     EXPECT_LT((na - 1000.0 * nb).norm(), 1e-12 * na.norm());
   }
 }
@@ -619,14 +662,15 @@ TEST(FluidCoriolis, IndependentOfFluidDensity) {
 
 std::vector<double> clamped_omegas(bool filled, bool rotary_inertia, int count) {
   const Fluid water = fluid_of(kWater);
-  StraightMember member = straight_member(1.0, 20, kTube, steel(), End::clamped, End::clamped,
-                                          BeamTheory::euler_bernoulli, Vector3::UnitX(), Vector3::UnitZ(),
-                                          filled ? &water : nullptr, rotary_inertia);
+  StraightMember member =
+      straight_member(1.0, 20, kTube, steel(), End::clamped, End::clamped, BeamTheory::euler_bernoulli,
+                      Vector3::UnitX(), Vector3::UnitZ(), filled ? &water : nullptr, rotary_inertia);
   ModalOptions options;
   options.count = count;
   const ModalBasis modes = undamped_modes(assemble(member.model), options);
   std::vector<double> out;
-  for (int i = 0; i < count; ++i) out.push_back(modes.omega(i));
+  for (int i = 0; i < count; ++i)
+    out.push_back(modes.omega(i));
   return out;
 }
 
@@ -635,7 +679,8 @@ TEST(FluidFilledTube, FrequencyRatioIsTheMassRatio) {
   const double mp = material.density * kTube.area, mf = kWater * kTube.bore_area;
   const double expected = std::sqrt(mp / (mp + mf));
   constexpr int kCount = 8;  // four bending pairs
-  const std::vector<double> empty = clamped_omegas(false, false, kCount), filled = clamped_omegas(true, false, kCount);
+  const std::vector<double> empty = clamped_omegas(false, false, kCount),
+                            filled = clamped_omegas(true, false, kCount);
   for (int i = 0; i < kCount; ++i) {
     EXPECT_NEAR(filled[i] / empty[i] / expected, 1.0, 1e-9) << "mode " << i;
   }
@@ -646,10 +691,11 @@ TEST(FluidFilledTube, FrequencyRatioIsTheMassRatio) {
   EXPECT_NEAR(filled[1] / eb, 1.0, 5e-4);
 
   // With rotary inertia the ratio is no longer exact (but still close).
-  const std::vector<double> empty_r = clamped_omegas(false, true, 2), filled_r = clamped_omegas(true, true, 2);
+  const std::vector<double> empty_r = clamped_omegas(false, true, 2),
+                            filled_r = clamped_omegas(true, true, 2);
   const double deviation = std::abs(filled_r[0] / empty_r[0] / expected - 1.0);
   report() << "filled/empty ratio error: rotary inertia off "
-            << std::abs(filled[0] / empty[0] / expected - 1.0) << ", on " << deviation << "\n";
+           << std::abs(filled[0] / empty[0] / expected - 1.0) << ", on " << deviation << "\n";
   EXPECT_GT(deviation, 1e-7);
   EXPECT_LT(deviation, 1e-3);
 }
@@ -664,14 +710,18 @@ TEST(FluidFilledTube, FrequencyRatioIsTheMassRatio) {
 // other DOFs; that also removes the twist DOFs, which have no mass with rotary_inertia = false.
 
 // beta = m_f / (m_f + m_p): rho_f = beta m_p / ((1 - beta) A_f).
-double fluid_density_for(double beta) { return beta * steel().density * kTube.area / ((1 - beta) * kTube.bore_area); }
+double fluid_density_for(double beta) {
+  return beta * steel().density * kTube.area / ((1 - beta) * kTube.bore_area);
+}
 
 struct Cantilever {
   Cantilever(int elements, double beta)
       : fluid_density(fluid_density_for(beta)),
-        system(straight_pipe(End::clamped, End::free, elements, FluidForceModel::conventional, fluid_density, false)),
+        system(straight_pipe(End::clamped, End::free, elements, FluidForceModel::conventional, fluid_density,
+                             false)),
         plane(free_dofs_of(system, {1, 5})),
-        omega_scale(std::sqrt(flexural_rigidity(kTube, steel()) / (steel().density * kTube.area / (1 - beta)))),
+        omega_scale(
+            std::sqrt(flexural_rigidity(kTube, steel()) / (steel().density * kTube.area / (1 - beta)))),
         mass_flow_per_u(mass_flow_for(1.0, 1.0, fluid_density, kTube, steel())),
         k(block(dense(system.stiffness.free), plane, plane)),
         n2(block(dense(system.flow_stiffness.free), plane, plane)),
@@ -682,10 +732,12 @@ struct Cantilever {
   std::vector<long> plane;  // the x-y bending DOFs (uy, rz)
   double omega_scale;       // sqrt(EI / (m_p + m_f)) / L^2 [rad/s], L = 1 m
   double mass_flow_per_u;
-  MatrixXd k, n2, c1, m;    // K, N2, C1, M of the bending plane
+  MatrixXd k, n2, c1, m;  // K, N2, C1, M of the bending plane
 };
 
-Cantilever cantilever(int elements, double beta) { return Cantilever(elements, beta); }
+Cantilever cantilever(int elements, double beta) {
+  return Cantilever(elements, beta);
+}
 
 // Eigenvalues lambda of the quadratic problem in the bending plane, via the companion pencil
 // [0 I; -(K + Phi^2 N2) -Phi C1] z = lambda [I 0; 0 M] z, z = [v; lambda v], scaled by omega_scale.
@@ -704,7 +756,9 @@ Eigen::VectorXcd quadratic_eigenvalues(const Cantilever& c, double u) {
   return solver.eigenvalues() / c.omega_scale;
 }
 
-double largest_growth_rate(const Cantilever& c, double u) { return quadratic_eigenvalues(c, u).real().maxCoeff(); }
+double largest_growth_rate(const Cantilever& c, double u) {
+  return quadratic_eigenvalues(c, u).real().maxCoeff();
+}
 
 TEST(FluidCantilever, CentrifugalMatrixIsNotSymmetric) {
   const Cantilever c = cantilever(20, 0.2);
@@ -744,8 +798,11 @@ TEST(FluidCantilever, CompanionFormAtZeroFlowGivesCantileverFrequencies) {
 TEST(FluidCantilever, FlutterOfSecondModeMatchesGregoryPaidoussis) {
   const Cantilever coarse = cantilever(20, 0.2);
   // Damped below: every eigenvalue has a negative real part for 0 < u < u_cf.
-  for (double u : {0.5, 2.0, 4.0, 5.0}) EXPECT_LT(largest_growth_rate(coarse, u), 0) << "u = " << u;
-  auto stable = [](const Cantilever& c) { return [pipe = &c](double u) { return -largest_growth_rate(*pipe, u); }; };
+  for (double u : {0.5, 2.0, 4.0, 5.0})
+    EXPECT_LT(largest_growth_rate(coarse, u), 0) << "u = " << u;
+  auto stable = [](const Cantilever& c) {
+    return [pipe = &c](double u) { return -largest_growth_rate(*pipe, u); };
+  };
   const double critical = first_crossing(stable(coarse), 1.0, 10.0, 0.25, 1e-6);
   ASSERT_TRUE(std::isfinite(critical)) << "no flutter up to u = 10";
   // The frequency of the mode that crosses (dimensionless omega = Im lambda / omega_scale).
@@ -753,7 +810,7 @@ TEST(FluidCantilever, FlutterOfSecondModeMatchesGregoryPaidoussis) {
   long unstable = 0;
   lambda.real().maxCoeff(&unstable);
   report() << "cantilever beta = 0.2, 20 elements: u_cf = " << critical
-            << ", omega_cf = " << std::abs(lambda[unstable].imag()) << "\n";
+           << ", omega_cf = " << std::abs(lambda[unstable].imag()) << "\n";
   EXPECT_NEAR(critical / 5.6, 1.0, 2e-2);
 
   // Discretisation error: 40 elements, bisected in a bracket of +-0.05 around the 20-element value.
@@ -781,19 +838,23 @@ Model parallel_tubes(const std::vector<int>& sides, double fraction) {
   const std::size_t inlet = model.add_node("inlet", {0, 0, 0});
   const std::size_t outlet = model.add_node("outlet", {0.2, 0, 0});
   for (int side : sides) {
-    const std::vector<Vector3> corners = {{0, 0, 0}, {0, 0.15, side * 0.05}, {0.1, 0.25, side * 0.05},
-                                          {0.2, 0.15, side * 0.05}, {0.2, 0, 0}};
+    const std::vector<Vector3> corners = {
+        {0, 0, 0}, {0, 0.15, side * 0.05}, {0.1, 0.25, side * 0.05}, {0.2, 0.15, side * 0.05}, {0.2, 0, 0}};
     std::vector<std::size_t> path = {inlet};
     for (std::size_t c = 1; c < corners.size(); ++c) {
       for (int k = 1; k <= 2; ++k) {
-        if (c + 1 == corners.size() && k == 2) break;
+        if (c + 1 == corners.size() && k == 2)
+          break;
         const Vector3 x = corners[c - 1] + (corners[c] - corners[c - 1]) * (k / 2.0);
         path.push_back(model.add_node("s" + std::to_string(side) + "_" + std::to_string(path.size()), x));
       }
     }
     path.push_back(outlet);
     for (std::size_t e = 0; e + 1 < path.size(); ++e) {
-      model.add_tube(Beam{"t" + std::to_string(side) + "_" + std::to_string(e), {path[e], path[e + 1]}, sec, mat,
+      model.add_tube(Beam{"t" + std::to_string(side) + "_" + std::to_string(e),
+                          {path[e], path[e + 1]},
+                          sec,
+                          mat,
                           Vector3(0.3, 0.4, 1.0)},
                      fl, fraction);
     }
@@ -807,8 +868,10 @@ Model parallel_tubes(const std::vector<int>& sides, double fraction) {
 std::vector<long> side_dofs(const Model& model, const System& system, int side) {
   std::vector<long> out;
   for (std::size_t node = 0; node < model.nodes().size(); ++node) {
-    if (model.nodes()[node].name.rfind("s" + std::to_string(side) + "_", 0) != 0) continue;
-    for (int d = 0; d < 6; ++d) out.push_back(system.dofs.free_dof(node, d));
+    if (model.nodes()[node].name.rfind("s" + std::to_string(side) + "_", 0) != 0)
+      continue;
+    for (int d = 0; d < 6; ++d)
+      out.push_back(system.dofs.free_dof(node, d));
   }
   return out;
 }
@@ -835,12 +898,13 @@ TEST(FluidFlowFraction, HalfTheFlowHalvesC1AndQuartersN2) {
       const double c_error = (block(c_both, in_pair, in_pair) - 0.5 * c1).norm() / c1.norm();
       const double n_error = (block(n_both, in_pair, in_pair) - 0.25 * n2).norm() / n2.norm();
       report() << (forces == FluidForceModel::combined ? "combined" : "conventional") << ", side " << side
-               << ": |C1 - C1_single / 2| / |C1_single| = " << c_error << ", |N2 - N2_single / 4| / |N2_single| = "
-               << n_error << "\n";
+               << ": |C1 - C1_single / 2| / |C1_single| = " << c_error
+               << ", |N2 - N2_single / 4| / |N2_single| = " << n_error << "\n";
       EXPECT_LT(c_error, tolerance);
       EXPECT_LT(n_error, tolerance);
       // Structure and fluid mass do not depend on the fraction.
-      const MatrixXd k = block(dense(single.stiffness.free), own, own), m = block(dense(single.mass.free), own, own);
+      const MatrixXd k = block(dense(single.stiffness.free), own, own),
+                     m = block(dense(single.mass.free), own, own);
       EXPECT_LT((block(k_both, in_pair, in_pair) - k).norm(), 1e-13 * k.norm());
       EXPECT_LT((block(m_both, in_pair, in_pair) - m).norm(), 1e-13 * m.norm());
     }

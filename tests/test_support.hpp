@@ -33,7 +33,8 @@ inline StraightMember straight_member(double length, int elements, const Section
     m.nodes.push_back(m.model.add_node("n" + std::to_string(i), direction * (length * i / elements)));
   }
   for (int i = 0; i < elements; ++i) {
-    Beam beam{"e" + std::to_string(i), {m.nodes[i], m.nodes[i + 1]}, sec, mat, orientation, theory, rotary_inertia};
+    Beam beam{"e" + std::to_string(i), {m.nodes[i], m.nodes[i + 1]}, sec, mat, orientation, theory,
+              rotary_inertia};
     if (fluid) {
       m.model.add_tube(beam, fl);
     } else {
@@ -41,14 +42,18 @@ inline StraightMember straight_member(double length, int elements, const Section
     }
   }
   auto apply = [&](std::size_t node, End end) {
-    if (end == End::clamped) m.model.fix(node);
-    if (end == End::pinned) m.model.fix(node, {Direction::ux, Direction::uy, Direction::uz, Direction::rx});
+    if (end == End::clamped)
+      m.model.fix(node);
+    if (end == End::pinned)
+      m.model.fix(node, {Direction::ux, Direction::uy, Direction::uz, Direction::rx});
   };
   apply(m.nodes.front(), start);
   apply(m.nodes.back(), finish);
   return m;
 }
 
-inline Material steel() { return Material::from_poisson("steel", 200e9, 0.3, 7800); }
+inline Material steel() {
+  return Material::from_poisson("steel", 200e9, 0.3, 7800);
+}
 
 }  // namespace cmfm::test

@@ -42,8 +42,8 @@ struct AssemblyOptions {
 
 /// One matrix split into its free-free part and its coupling to the six casing DOFs.
 struct PartitionedMatrix {
-  SparseMatrix free;            ///< n x n (the "11" partition)
-  SparseMatrix casing;          ///< n x 6 (the "12" partition)
+  SparseMatrix free;                        ///< n x n (the "11" partition)
+  SparseMatrix casing;                      ///< n x 6 (the "12" partition)
   Matrix6 casing_casing = Matrix6::Zero();  ///< 6 x 6 (the "22" partition)
 };
 
@@ -72,6 +72,7 @@ struct System {
 /// FluidForceModel::conventional). The optional progress is called as elements are added
 /// ("elements", elements done, total) and before the static solve of the steady fluid load
 /// ("steady fluid load", 0, 0).
-System assemble(const Model& model, const AssemblyOptions& options = {}, const ProgressCallback& progress = {});
+System assemble(const Model& model, const AssemblyOptions& options = {},
+                const ProgressCallback& progress = {});
 
 }  // namespace cmfm

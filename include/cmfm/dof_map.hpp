@@ -17,7 +17,7 @@ namespace cmfm {
 /// - casing: it moves with the casing, whose six DOFs x0 are prescribed (u = G x0);
 /// - unused: no element, rigid body or link refers to it (it has no DOFs).
 class DofMap {
-public:
+ public:
   enum class NodeKind { independent, slave, casing, unused };
 
   /// Builds the numbering. Throws InputError for a fixed slave or casing node, a rigid-link
@@ -45,7 +45,7 @@ public:
   /// "'n1' (ux,uy), 'n2' (rz)": the given free DOFs grouped by node, at most eight nodes shown.
   std::string describe(const std::vector<std::size_t>& free_dofs) const;
 
-private:
+ private:
   std::vector<NodeKind> kind_;
   std::vector<std::size_t> master_;
   std::vector<Matrix6> transfer_;

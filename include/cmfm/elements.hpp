@@ -30,7 +30,7 @@ Matrix12 rotate_to_global(const Matrix12& local, const Matrix3& lambda);
 /// Interdependent interpolation (Friedman & Kosmatka 1993) of a two-node beam; with zero shear
 /// parameters these are the Hermite cubics of Euler-Bernoulli theory.
 class BeamShape {
-public:
+ public:
   /// length L [m]; shear parameters phi_y = 12 E Iz / (G A_sy L^2) (bending in x-y) and
   /// phi_z = 12 E Iy / (G A_sz L^2) (bending in x-z); 0 for Euler-Bernoulli.
   BeamShape(double length, double phi_y, double phi_z);
@@ -46,22 +46,22 @@ public:
 
   double length() const { return length_; }
 
-private:
+ private:
   double length_, phi_y_, phi_z_;
 };
 
 /// The section and material data a beam element needs, resolved from a Model.
 struct BeamProperties {
-  double length = 0;           ///< L [m]
-  double youngs_modulus = 0;   ///< E [Pa]
-  double shear_modulus = 0;    ///< G [Pa]
-  double density = 0;          ///< rho [kg/m^3]
-  double area = 0;             ///< A [m^2]
-  double second_moment_y = 0;  ///< Iy [m^4]
-  double second_moment_z = 0;  ///< Iz [m^4]
-  double torsion_constant = 0; ///< J [m^4]
-  double shear_area_y = 0;     ///< A_sy [m^2]; 0: rigid in shear
-  double shear_area_z = 0;     ///< A_sz [m^2]; 0: rigid in shear
+  double length = 0;            ///< L [m]
+  double youngs_modulus = 0;    ///< E [Pa]
+  double shear_modulus = 0;     ///< G [Pa]
+  double density = 0;           ///< rho [kg/m^3]
+  double area = 0;              ///< A [m^2]
+  double second_moment_y = 0;   ///< Iy [m^4]
+  double second_moment_z = 0;   ///< Iz [m^4]
+  double torsion_constant = 0;  ///< J [m^4]
+  double shear_area_y = 0;      ///< A_sy [m^2]; 0: rigid in shear
+  double shear_area_z = 0;      ///< A_sz [m^2]; 0: rigid in shear
   BeamTheory theory = BeamTheory::euler_bernoulli;
   bool rotary_inertia = true;  ///< include the bending rotary inertia rho Iy, rho Iz in the mass
 
@@ -95,8 +95,7 @@ TubeFluidMatrices tube_local_fluid_matrices(const BeamShape& shape);
 Matrix12 truss_stiffness(const Vector3& node_a, const Vector3& node_b, double axial_stiffness_ea);
 Matrix12 truss_mass(double length, double mass_per_length);
 /// Geometric stiffness of a truss with axial force N: N / L (I - t t^T) blocks.
-Matrix12 truss_geometric_stiffness(const Vector3& node_a, const Vector3& node_b,
-                                   double axial_force);
+Matrix12 truss_geometric_stiffness(const Vector3& node_a, const Vector3& node_b, double axial_force);
 
 /// 6x6 mass matrix of a rigid body at its node (global):
 /// [[m I, -m [c]x], [m [c]x, I_c - m [c]x^2]].

@@ -13,38 +13,37 @@ namespace cmfm {
 
 /// Base of every cmfm exception. what() is "where: problem. fix".
 class Error : public std::runtime_error {
-public:
+ public:
   Error(std::string where, std::string problem, std::string fix);
 
   const std::string& where() const noexcept { return where_; }
   const std::string& problem() const noexcept { return problem_; }
   const std::string& fix() const noexcept { return fix_; }
 
-private:
+ private:
   std::string where_, problem_, fix_;
 };
 
 /// A model or argument that is not valid (bad value, unknown name, duplicate, ...).
 class InputError : public Error {
-public:
+ public:
   using Error::Error;
 };
 
 /// The free stiffness is singular: the listed DOFs ("node.direction") can move without strain.
 class MechanismError : public Error {
-public:
-  MechanismError(std::string where, std::string problem, std::string fix,
-                 std::vector<std::string> free_dofs);
+ public:
+  MechanismError(std::string where, std::string problem, std::string fix, std::vector<std::string> free_dofs);
   /// The DOFs that take part in the zero-energy motion, as "node.ux" ... "node.rz".
   const std::vector<std::string>& free_dofs() const noexcept { return free_dofs_; }
 
-private:
+ private:
   std::vector<std::string> free_dofs_;
 };
 
 /// An iterative solver stopped without meeting its tolerance, or a factorisation failed.
 class NumericalError : public Error {
-public:
+ public:
   using Error::Error;
 };
 

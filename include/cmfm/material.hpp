@@ -17,8 +17,7 @@ struct Material {
 
   /// A material from E and Poisson's ratio (G = E / (2 (1 + nu))). Throws InputError unless
   /// E > 0, -1 < nu < 0.5 and density >= 0.
-  static Material from_poisson(std::string name, double youngs_modulus, double poisson_ratio,
-                               double density);
+  static Material from_poisson(std::string name, double youngs_modulus, double poisson_ratio, double density);
   /// Throws InputError (naming the material) unless E > 0, G > 0, density >= 0, all finite.
   void validate() const;
 };

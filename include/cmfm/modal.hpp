@@ -24,19 +24,19 @@
 namespace cmfm {
 
 struct ModalOptions {
-  int count = 10;               ///< number of modes nev (1 <= nev < number of free DOFs)
+  int count = 10;  ///< number of modes nev (1 <= nev < number of free DOFs)
   /// Shift sigma [rad^2/s^2]; the modes nearest it are found. The default is negative so that
   /// K - sigma M is positive definite even with rigid-body modes (sigma = 0 fails on them).
   double shift = -1.0;
-  double mass_flow = 0.0;       ///< Phi [kg/s] for N = Phi^2 N2 + p Np
-  double pressure = 0.0;        ///< p [Pa]
-  double tolerance = 1e-10;     ///< relative tolerance of the Ritz values (Spectra)
-  int max_iterations = 1000;    ///< restarts of the implicitly restarted Lanczos method
+  double mass_flow = 0.0;     ///< Phi [kg/s] for N = Phi^2 N2 + p Np
+  double pressure = 0.0;      ///< p [Pa]
+  double tolerance = 1e-10;   ///< relative tolerance of the Ritz values (Spectra)
+  int max_iterations = 1000;  ///< restarts of the implicitly restarted Lanczos method
   /// |omega^2| below this counts as a zero-energy mode [rad^2/s^2]; used to detect mechanisms
   /// (a supported model must have none, a free one at most six). Default:
   /// default_zero_eigenvalue(system).
   std::optional<double> zero_eigenvalue;
-  bool check_mechanisms = true; ///< throw MechanismError on a zero-energy mode of a supported model
+  bool check_mechanisms = true;  ///< throw MechanismError on a zero-energy mode of a supported model
 };
 
 struct ModalBasis {
@@ -66,6 +66,7 @@ void check_mechanisms(const System& system);
 /// requested modes converged), MechanismError when a supported model has a zero-energy mode
 /// (naming the nodes and directions that move) or a free one has more than six. The optional
 /// progress is called after each shift-invert solve ("eigensolver", solves done, 0).
-ModalBasis undamped_modes(const System& system, const ModalOptions& options = {}, const ProgressCallback& progress = {});
+ModalBasis undamped_modes(const System& system, const ModalOptions& options = {},
+                          const ProgressCallback& progress = {});
 
 }  // namespace cmfm

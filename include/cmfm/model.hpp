@@ -88,9 +88,9 @@ struct Truss {
 struct RigidBody {
   std::string name;
   std::size_t node = 0;
-  double mass = 0;                            ///< [kg] >= 0
-  Matrix3 inertia = Matrix3::Zero();          ///< [kg m^2], symmetric positive semi-definite
-  Vector3 center_of_mass = Vector3::Zero();   ///< offset from the node [m]
+  double mass = 0;                           ///< [kg] >= 0
+  Matrix3 inertia = Matrix3::Zero();         ///< [kg m^2], symmetric positive semi-definite
+  Vector3 center_of_mass = Vector3::Zero();  ///< offset from the node [m]
 };
 
 /// A linear spring-damper between two nodes, acting at a point, in a local frame: a suspension
@@ -103,7 +103,7 @@ struct Bushing {
   Matrix6 stiffness = Matrix6::Zero();  ///< [N/m, N/rad, N m/m, N m/rad] blocks
   Matrix6 damping = Matrix6::Zero();    ///< [N s/m, ...]
   Matrix3 frame = Matrix3::Identity();
-  std::optional<Vector3> location;      ///< default: the position of nodes[0]
+  std::optional<Vector3> location;  ///< default: the position of nodes[0]
 };
 
 /// The slave node moves rigidly with the master node; its DOFs are eliminated.
@@ -115,7 +115,7 @@ struct RigidLink {
 
 /// A model: nodes, materials, sections, fluids, elements, supports and the casing.
 class Model {
-public:
+ public:
   // Each add_* validates its argument (positive sizes, known indices, unique names) and throws
   // InputError naming the entity and the fix. Each returns the index of the new entity.
   std::size_t add_node(const std::string& name, const Vector3& position);
@@ -177,7 +177,7 @@ public:
   double rayleigh_alpha() const { return rayleigh_alpha_; }
   double rayleigh_beta() const { return rayleigh_beta_; }
 
-private:
+ private:
   void claim_element_name(const std::string& name);
   void check_node(std::size_t node, const std::string& who) const;
   void check_beam(const Beam& beam, const std::string& kind) const;

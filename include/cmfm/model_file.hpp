@@ -25,12 +25,12 @@ struct SourceLocation {
 
 /// Bad input in a model file: where() is "file:line:column".
 class ModelFileError : public InputError {
-public:
+ public:
   ModelFileError(const SourceLocation& location, const std::string& problem, const std::string& fix)
       : InputError(location.str(), problem, fix), location_(location) {}
   const SourceLocation& location() const noexcept { return location_; }
 
-private:
+ private:
   SourceLocation location_;
 };
 
@@ -65,10 +65,10 @@ struct ModelFile {
   Model model;
   OperatingPoint operating_point;
   ModalDamping modal_damping;
-  std::map<std::string, double> parameters;          ///< final parameter values
-  std::map<std::string, std::size_t> named_points;   ///< "tube.point" -> node index
+  std::map<std::string, double> parameters;              ///< final parameter values
+  std::map<std::string, std::size_t> named_points;       ///< "tube.point" -> node index
   std::map<std::string, SourceLocation> node_locations;  ///< where each node was defined
-  std::vector<std::string> files;                    ///< the file and everything it includes
+  std::vector<std::string> files;                        ///< the file and everything it includes
   std::vector<ModelFileWarning> warnings;
   /// Location of the definition of a node (for messages about mechanisms); the file itself
   /// when unknown.

@@ -33,9 +33,9 @@ struct Section {
   static Section circular_rod(std::string name, double diameter);
   /// A generic section. Shear areas of 0 mean "rigid in shear" (Euler-Bernoulli even for a
   /// Timoshenko element). Throws InputError unless A, Iy, Iz, J > 0 and the rest >= 0.
-  static Section generic(std::string name, double area, double second_moment_y,
-                         double second_moment_z, double torsion_constant, double shear_area_y = 0,
-                         double shear_area_z = 0, double bore_area = 0);
+  static Section generic(std::string name, double area, double second_moment_y, double second_moment_z,
+                         double torsion_constant, double shear_area_y = 0, double shear_area_z = 0,
+                         double bore_area = 0);
 
   /// The shear area along local y (axis = 1) or z (axis = 2): for a circular tube kappa A with
   /// Cowper's kappa = 6 (1 + nu)(1 + m^2)^2 / ((7 + 6 nu)(1 + m^2)^2 + (20 + 12 nu) m^2), m = d/D.

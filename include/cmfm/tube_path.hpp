@@ -22,11 +22,11 @@ struct TubePath {
 };
 
 struct DiscretisedPath {
-  std::vector<Vector3> points;            ///< node positions from inlet to outlet
-  std::vector<double> arc_length;         ///< arc length of each point [m]
-  std::vector<std::size_t> corner_point;  ///< per inner corner: the point at the middle of its bend
-  std::vector<std::size_t> station_point; ///< per station: its point
-  double length = 0;                      ///< total arc length [m]
+  std::vector<Vector3> points;             ///< node positions from inlet to outlet
+  std::vector<double> arc_length;          ///< arc length of each point [m]
+  std::vector<std::size_t> corner_point;   ///< per inner corner: the point at the middle of its bend
+  std::vector<std::size_t> station_point;  ///< per station: its point
+  double length = 0;                       ///< total arc length [m]
 };
 
 /// Discretises a path. Throws InputError (with `name` in the message) for fewer than two

@@ -26,11 +26,11 @@ using Vector6 = Eigen::Matrix<double, 6, 1>;
 // its free DOFs; the DOFs of a block are consecutive, so in every column the rows of one
 // neighbouring block are consecutive too and are found by one offset per (column, row) block.
 struct Pattern {
-  std::vector<long> first_dof;           // per node: first free DOF (independent nodes)
+  std::vector<long> first_dof;              // per node: first free DOF (independent nodes)
   std::vector<std::size_t> neighbor_begin;  // per node + 1: range in neighbors
-  std::vector<std::size_t> neighbors;    // sorted row blocks of each column block
-  std::vector<int> neighbor_offset;      // row offset of that block inside the column
-  std::vector<int> outer, inner;         // CSC arrays
+  std::vector<std::size_t> neighbors;       // sorted row blocks of each column block
+  std::vector<int> neighbor_offset;         // row offset of that block inside the column
+  std::vector<int> outer, inner;            // CSC arrays
 
   int offset(std::size_t column_node, std::size_t row_node) const {
     const auto begin = neighbors.begin() + static_cast<long>(neighbor_begin[column_node]);
@@ -47,11 +47,16 @@ std::size_t master_of(const DofMap& dofs, std::size_t node) {
 
 template <class Visit>
 void for_each_element_nodes(const Model& model, Visit&& visit) {
-  for (const Beam& b : model.beams()) visit(b.nodes[0], b.nodes[1]);
-  for (const Tube& t : model.tubes()) visit(t.beam.nodes[0], t.beam.nodes[1]);
-  for (const Truss& t : model.trusses()) visit(t.nodes[0], t.nodes[1]);
-  for (const Bushing& b : model.bushings()) visit(b.nodes[0], b.nodes[1]);
-  for (const RigidBody& r : model.rigid_bodies()) visit(r.node, r.node);
+  for (const Beam& b : model.beams())
+    visit(b.nodes[0], b.nodes[1]);
+  for (const Tube& t : model.tubes())
+    visit(t.beam.nodes[0], t.beam.nodes[1]);
+  for (const Truss& t : model.trusses())
+    visit(t.nodes[0], t.nodes[1]);
+  for (const Bushing& b : model.bushings())
+    visit(b.nodes[0], b.nodes[1]);
+  for (const RigidBody& r : model.rigid_bodies())
+    visit(r.node, r.node);
 }
 
 Pattern build_pattern(const Model& model, const DofMap& dofs) {
@@ -62,19 +67,24 @@ Pattern build_pattern(const Model& model, const DofMap& dofs) {
   for (std::size_t node = 0; node < n_nodes; ++node) {
     for (int d = 0; d < 6; ++d) {
       const long dof = dofs.free_dof(node, d);
-      if (dof < 0) continue;
-      if (p.first_dof[node] < 0) p.first_dof[node] = dof;
+      if (dof < 0)
+        continue;
+      if (p.first_dof[node] < 0)
+        p.first_dof[node] = dof;
       ++block_size[node];
     }
   }
   // (column block, row block) pairs of every element, both orders.
   std::vector<std::pair<std::size_t, std::size_t>> pairs;
-  pairs.reserve(4 * (model.beams().size() + model.tubes().size() + model.trusses().size() +
-                     model.bushings().size()) + n_nodes);
+  pairs.reserve(
+      4 * (model.beams().size() + model.tubes().size() + model.trusses().size() + model.bushings().size()) +
+      n_nodes);
   for_each_element_nodes(model, [&](std::size_t a, std::size_t b) {
     const std::size_t ma = master_of(dofs, a), mb = master_of(dofs, b);
-    if (ma != kCasing) pairs.emplace_back(ma, ma);
-    if (mb != kCasing) pairs.emplace_back(mb, mb);
+    if (ma != kCasing)
+      pairs.emplace_back(ma, ma);
+    if (mb != kCasing)
+      pairs.emplace_back(mb, mb);
     if (ma != kCasing && mb != kCasing && ma != mb) {
       pairs.emplace_back(ma, mb);
       pairs.emplace_back(mb, ma);
@@ -109,7 +119,8 @@ Pattern build_pattern(const Model& model, const DofMap& dofs) {
     int position = p.outer[dof];
     for (std::size_t k = p.neighbor_begin[node]; k < p.neighbor_begin[node + 1]; ++k) {
       const std::size_t row = p.neighbors[k];
-      for (int i = 0; i < block_size[row]; ++i) p.inner[position++] = static_cast<int>(p.first_dof[row] + i);
+      for (int i = 0; i < block_size[row]; ++i)
+        p.inner[position++] = static_cast<int>(p.first_dof[row] + i);
     }
   }
   return p;
@@ -137,7 +148,8 @@ ElementMap<K> map_element(const DofMap& dofs, const std::array<std::size_t, K>& 
   for (int i = 0; i < K; ++i) {
     map.node[i] = nodes[i];
     map.master[i] = master_of(dofs, nodes[i]);
-    if (dofs.kind(nodes[i]) != DofMap::NodeKind::independent) map.identity = false;
+    if (dofs.kind(nodes[i]) != DofMap::NodeKind::independent)
+      map.identity = false;
   }
   return map;
 }
@@ -148,7 +160,8 @@ using ElementMatrix = Eigen::Matrix<double, 6 * K, 6 * K>;
 // ke' = T^T ke T with T = blockdiag(G_i), G_i the node-to-master transfer (DofMap::transfer).
 template <int K>
 ElementMatrix<K> to_masters(const DofMap& dofs, const ElementMap<K>& map, const ElementMatrix<K>& ke) {
-  if (map.identity) return ke;
+  if (map.identity)
+    return ke;
   ElementMatrix<K> out;
   for (int i = 0; i < K; ++i)
     for (int j = 0; j < K; ++j)
@@ -171,18 +184,19 @@ struct Assembler {
     ElementMatrix<K> ke = to_masters<K>(dofs, map, ke_local_dofs);
     if constexpr (K == 2) {
       if (map.master[0] == map.master[1]) {
-      // Both nodes follow one master (or both are on the casing): sum the four blocks first, so
-      // that entry (r, c) and (c, r) receive the same sums in the same order.
-      const Matrix6 sum = ke.template block<6, 6>(0, 0) + ke.template block<6, 6>(0, 6) +
-                          ke.template block<6, 6>(6, 0) + ke.template block<6, 6>(6, 6);
-      ElementMap<1> single;
-      single.node[0] = map.node[0];
-      single.master[0] = map.master[0];
-      add_to_masters<1>(single, symmetric ? Matrix6(0.5 * (sum + sum.transpose())) : sum, acc);
-      return;
+        // Both nodes follow one master (or both are on the casing): sum the four blocks first, so
+        // that entry (r, c) and (c, r) receive the same sums in the same order.
+        const Matrix6 sum = ke.template block<6, 6>(0, 0) + ke.template block<6, 6>(0, 6) +
+                            ke.template block<6, 6>(6, 0) + ke.template block<6, 6>(6, 6);
+        ElementMap<1> single;
+        single.node[0] = map.node[0];
+        single.master[0] = map.master[0];
+        add_to_masters<1>(single, symmetric ? Matrix6(0.5 * (sum + sum.transpose())) : sum, acc);
+        return;
       }
     }
-    if (symmetric) ke = 0.5 * (ke + ke.transpose()).eval();  // keep the assembly exactly symmetric
+    if (symmetric)
+      ke = 0.5 * (ke + ke.transpose()).eval();  // keep the assembly exactly symmetric
     add_to_masters<K>(map, ke, acc);
   }
 
@@ -198,7 +212,8 @@ struct Assembler {
           for (int c = 0; c < 6; ++c)
             for (int r = 0; r < 6; ++r) {
               const double value = ke(6 * bi + r, 6 * bj + c);
-              if (value == 0.0) continue;
+              if (value == 0.0)
+                continue;
               if (mi == kCasing) {
                 acc.casing_casing(r, c) += value;
               } else if (const long row = dofs.free_dof(mi, r); row >= 0) {
@@ -207,16 +222,19 @@ struct Assembler {
             }
           continue;
         }
-        if (mi == kCasing) continue;  // the casing-free partition is the transpose side: not kept
+        if (mi == kCasing)
+          continue;  // the casing-free partition is the transpose side: not kept
         const int offset = pattern.offset(mj, mi);
         const long row_first = pattern.first_dof[mi];
         for (int c = 0; c < 6; ++c) {
           const long column = dofs.free_dof(mj, c);
-          if (column < 0) continue;
+          if (column < 0)
+            continue;
           const int base = pattern.outer[static_cast<std::size_t>(column)] + offset;
           for (int r = 0; r < 6; ++r) {
             const long row = dofs.free_dof(mi, r);
-            if (row < 0) continue;
+            if (row < 0)
+              continue;
             acc.values[static_cast<std::size_t>(base + (row - row_first))] += ke(6 * bi + r, 6 * bj + c);
           }
         }
@@ -229,11 +247,13 @@ struct Assembler {
   void add_load(const ElementMap<K>& map, const Eigen::Matrix<double, 6 * K, 1>& fe,
                 Eigen::VectorXd& load) const {
     for (int i = 0; i < K; ++i) {
-      if (map.master[i] == kCasing) continue;
+      if (map.master[i] == kCasing)
+        continue;
       const Vector6 f = dofs.transfer(map.node[i]).transpose() * fe.template segment<6>(6 * i);
       for (int d = 0; d < 6; ++d) {
         const long dof = dofs.free_dof(map.master[i], d);
-        if (dof >= 0) load[dof] += f[d];
+        if (dof >= 0)
+          load[dof] += f[d];
       }
     }
   }
@@ -241,11 +261,13 @@ struct Assembler {
   // The free-DOF solution u mapped to a node's six displacements (casing at rest, fixed = 0).
   Vector6 node_displacement(const Eigen::VectorXd& u, std::size_t node) const {
     Vector6 out = Vector6::Zero();
-    if (dofs.kind(node) == DofMap::NodeKind::casing || dofs.kind(node) == DofMap::NodeKind::unused) return out;
+    if (dofs.kind(node) == DofMap::NodeKind::casing || dofs.kind(node) == DofMap::NodeKind::unused)
+      return out;
     const std::size_t master = dofs.master(node);
     for (int d = 0; d < 6; ++d) {
       const long dof = dofs.free_dof(master, d);
-      if (dof >= 0) out[d] = u[dof];
+      if (dof >= 0)
+        out[d] = u[dof];
     }
     return dofs.transfer(node) * out;
   }
@@ -256,7 +278,8 @@ struct Assembler {
     out.free.resize(static_cast<long>(n), static_cast<long>(n));
     out.casing.resize(static_cast<long>(n), 6);
     out.casing_casing = acc.casing_casing;
-    if (!acc.touched) return out;
+    if (!acc.touched)
+      return out;
     out.free.resizeNonZeros(static_cast<long>(acc.values.size()));
     std::copy(pattern.outer.begin(), pattern.outer.end(), out.free.outerIndexPtr());
     std::copy(pattern.inner.begin(), pattern.inner.end(), out.free.innerIndexPtr());
@@ -274,12 +297,21 @@ struct LocalBeam {
 };
 using BeamKey = std::array<double, 12>;
 BeamKey key_of(const BeamProperties& p) {
-  return {p.length, p.youngs_modulus, p.shear_modulus, p.density, p.area, p.second_moment_y,
-          p.second_moment_z, p.torsion_constant, p.shear_area_y, p.shear_area_z,
-          p.theory == BeamTheory::timoshenko ? 1.0 : 0.0, p.rotary_inertia ? 1.0 : 0.0};
+  return {p.length,
+          p.youngs_modulus,
+          p.shear_modulus,
+          p.density,
+          p.area,
+          p.second_moment_y,
+          p.second_moment_z,
+          p.torsion_constant,
+          p.shear_area_y,
+          p.shear_area_z,
+          p.theory == BeamTheory::timoshenko ? 1.0 : 0.0,
+          p.rotary_inertia ? 1.0 : 0.0};
 }
 class BeamCache {
-public:
+ public:
   const LocalBeam& get(const BeamProperties& p) {
     auto [it, inserted] = cache_.try_emplace(key_of(p));
     if (inserted) {
@@ -289,11 +321,13 @@ public:
     return it->second;
   }
 
-private:
+ private:
   std::map<BeamKey, LocalBeam> cache_;
 };
 
-Matrix12 rotate(const Matrix12& local, const Matrix3& lambda) { return rotate_to_global(local, lambda); }
+Matrix12 rotate(const Matrix12& local, const Matrix3& lambda) {
+  return rotate_to_global(local, lambda);
+}
 
 // Parts of the model that nothing ties to the ground or the casing. Nodes are joined by their
 // elements and rigid links; a part is held if any of its nodes is fixed in some direction or
@@ -304,60 +338,74 @@ void check_connectivity(const Model& model, const DofMap& dofs) {
   std::vector<std::size_t> parent(n);
   std::iota(parent.begin(), parent.end(), 0);
   auto find = [&](std::size_t i) {
-    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    while (parent[i] != i)
+      i = parent[i] = parent[parent[i]];
     return i;
   };
   auto unite = [&](std::size_t a, std::size_t b) { parent[find(a)] = find(b); };
   for_each_element_nodes(model, unite);
-  for (const RigidLink& link : model.rigid_links()) unite(link.master, link.slave);
+  for (const RigidLink& link : model.rigid_links())
+    unite(link.master, link.slave);
   std::vector<bool> held(n, false);
   for (std::size_t i = 0; i < n; ++i) {
     bool fixed = model.casing_attached()[i];
-    for (bool f : model.fixed_dofs()[i]) fixed = fixed || f;
-    if (fixed) held[find(i)] = true;
+    for (bool f : model.fixed_dofs()[i])
+      fixed = fixed || f;
+    if (fixed)
+      held[find(i)] = true;
   }
   std::map<std::size_t, std::vector<std::size_t>> parts;  // root -> free DOFs of the part
-  for (std::size_t dof = 0; dof < dofs.size(); ++dof) parts[find(dofs.node_of(dof))].push_back(dof);
+  for (std::size_t dof = 0; dof < dofs.size(); ++dof)
+    parts[find(dofs.node_of(dof))].push_back(dof);
   std::vector<std::size_t> loose;
   std::size_t loose_parts = 0;
   for (const auto& [root, part_dofs] : parts) {
-    if (held[root]) continue;
+    if (held[root])
+      continue;
     ++loose_parts;
     loose.insert(loose.end(), part_dofs.begin(), part_dofs.end());
   }
-  if (dofs.grounded() ? loose_parts == 0 : loose_parts <= 1) return;
+  if (dofs.grounded() ? loose_parts == 0 : loose_parts <= 1)
+    return;
   std::vector<std::string> labels;
-  for (std::size_t dof : loose) labels.push_back(dofs.label(dof));
-  throw MechanismError("model",
-                       std::to_string(loose_parts) + " part(s) of the model are connected to no support and not to the casing: " +
-                           dofs.describe(loose),
-                       "connect these nodes to the rest of the structure with elements, or support them", labels);
+  for (std::size_t dof : loose)
+    labels.push_back(dofs.label(dof));
+  throw MechanismError(
+      "model",
+      std::to_string(loose_parts) +
+          " part(s) of the model are connected to no support and not to the casing: " + dofs.describe(loose),
+      "connect these nodes to the rest of the structure with elements, or support them", labels);
 }
 
 }  // namespace
 
 SparseMatrix System::operating_stiffness(double mass_flow, double pressure) const {
   SparseMatrix k = stiffness.free;
-  if (flow_stiffness.free.nonZeros() > 0) k += (mass_flow * mass_flow) * flow_stiffness.free;
-  if (pressure_stiffness.free.nonZeros() > 0) k += pressure * pressure_stiffness.free;
+  if (flow_stiffness.free.nonZeros() > 0)
+    k += (mass_flow * mass_flow) * flow_stiffness.free;
+  if (pressure_stiffness.free.nonZeros() > 0)
+    k += pressure * pressure_stiffness.free;
   return k;
 }
 
 System assemble(const Model& model, const AssemblyOptions& options, const ProgressCallback& progress) {
   System system{DofMap(model), {}, {}, {}, {}, {}, {}, {}};
   const DofMap& dofs = system.dofs;
-  if (options.check_mechanisms) check_connectivity(model, dofs);
+  if (options.check_mechanisms)
+    check_connectivity(model, dofs);
   Assembler assembler{model, dofs, build_pattern(model, dofs)};
   const auto& nodes = model.nodes();
 
   Accumulator mass, damping, stiffness, coriolis, flow, pressure;
-  for (Accumulator* acc : {&mass, &damping, &stiffness, &coriolis, &flow, &pressure}) assembler.start(*acc);
+  for (Accumulator* acc : {&mass, &damping, &stiffness, &coriolis, &flow, &pressure})
+    assembler.start(*acc);
 
   BeamCache cache;
   // Adds a beam's stiffness and mass; returns its cached local matrices and frame for tubes.
   auto add_beam = [&](const Beam& beam) {
     const BeamProperties p = BeamProperties::of(model, beam);
-    const Matrix3 lambda = beam_frame(nodes[beam.nodes[0]].position, nodes[beam.nodes[1]].position, beam.orientation, beam.name);
+    const Matrix3 lambda =
+        beam_frame(nodes[beam.nodes[0]].position, nodes[beam.nodes[1]].position, beam.orientation, beam.name);
     const LocalBeam& local = cache.get(p);
     const auto map = map_element<2>(dofs, beam.nodes);
     assembler.add<2>(map, rotate(local.stiffness, lambda), stiffness, true);
@@ -366,10 +414,12 @@ System assemble(const Model& model, const AssemblyOptions& options, const Progre
   };
   // Progress in elements (beams and tubes: nearly all the work), reported about 100 times.
   const double element_count = static_cast<double>(model.beams().size() + model.tubes().size());
-  const std::size_t report_every = std::max<std::size_t>(1, model.beams().size() + model.tubes().size()) / 100 + 1;
+  const std::size_t report_every =
+      std::max<std::size_t>(1, model.beams().size() + model.tubes().size()) / 100 + 1;
   std::size_t elements_done = 0;
   auto element_done = [&] {
-    if (progress && ++elements_done % report_every == 0) progress("elements", static_cast<double>(elements_done), element_count);
+    if (progress && ++elements_done % report_every == 0)
+      progress("elements", static_cast<double>(elements_done), element_count);
   };
   for (const Beam& beam : model.beams()) {
     add_beam(beam);
@@ -393,8 +443,10 @@ System assemble(const Model& model, const AssemblyOptions& options, const Progre
     const TubeFluidMatrices& f = local->fluid;
     // N per unit P: -int N'^T N' plus the boundary terms where the path starts or ends.
     Matrix12 centrifugal = f.centrifugal;
-    if (inflow[beam.nodes[0]] == 0) centrifugal += f.inlet_end;
-    if (outflow[beam.nodes[1]] == 0) centrifugal += f.outlet_end;
+    if (inflow[beam.nodes[0]] == 0)
+      centrifugal += f.inlet_end;
+    if (outflow[beam.nodes[1]] == 0)
+      centrifugal += f.outlet_end;
     // P = Phi_e^2 / (rho_f A_f) + p A_f with Phi_e = flow_fraction Phi.
     const double per_flow_squared = tube.flow_fraction * tube.flow_fraction / (fluid.density * bore);
     const double per_pressure = bore;
@@ -450,15 +502,19 @@ System assemble(const Model& model, const AssemblyOptions& options, const Progre
     for (long j = 0; j < k.outerSize(); ++j) {
       double diagonal = 0.0;
       for (SparseMatrix::InnerIterator it(k, j); it; ++it)
-        if (it.row() == j) diagonal = it.value();
-      if (diagonal == 0.0) unstiff.push_back(static_cast<std::size_t>(j));
+        if (it.row() == j)
+          diagonal = it.value();
+      if (diagonal == 0.0)
+        unstiff.push_back(static_cast<std::size_t>(j));
     }
     std::set<std::size_t> independent_nodes;
-    for (std::size_t dof = 0; dof < dofs.size(); ++dof) independent_nodes.insert(dofs.node_of(dof));
+    for (std::size_t dof = 0; dof < dofs.size(); ++dof)
+      independent_nodes.insert(dofs.node_of(dof));
     const bool lone_free_body = !dofs.grounded() && independent_nodes.size() == 1;
     if (options.check_mechanisms && !unstiff.empty() && !lone_free_body) {
       std::vector<std::string> labels;
-      for (std::size_t dof : unstiff) labels.push_back(dofs.label(dof));
+      for (std::size_t dof : unstiff)
+        labels.push_back(dofs.label(dof));
       throw MechanismError("model", "mechanism: no element gives stiffness to " + dofs.describe(unstiff),
                            "connect these DOFs with an element, fix them with a support, or make the node a "
                            "rigid-link slave (a node carried only by trusses needs its rotations fixed)",
@@ -478,7 +534,8 @@ System assemble(const Model& model, const AssemblyOptions& options, const Progre
   const bool has_steady_load =
       (steady_flow_load.norm() + steady_pressure_load.norm()) > 1e-12 * steady_load_scale;
   if (options.fluid_forces == FluidForceModel::combined && has_steady_load) {
-    if (progress) progress("steady fluid load", 0, 0);
+    if (progress)
+      progress("steady fluid load", 0, 0);
     Eigen::CholmodDecomposition<SparseMatrix, Eigen::Lower> solver;
     solver.cholmod().print = 0;  // failure is reported below, with the DOFs that move
     solver.compute(system.stiffness.free);
@@ -509,11 +566,14 @@ System assemble(const Model& model, const AssemblyOptions& options, const Progre
       }
     };
     std::vector<const Beam*> beams;
-    for (const Beam& b : model.beams()) beams.push_back(&b);
-    for (const Tube& t : model.tubes()) beams.push_back(&t.beam);
+    for (const Beam& b : model.beams())
+      beams.push_back(&b);
+    for (const Tube& t : model.tubes())
+      beams.push_back(&t.beam);
     for (const Beam* beam : beams) {
       const BeamProperties p = BeamProperties::of(model, *beam);
-      const Matrix3 lambda = beam_frame(nodes[beam->nodes[0]].position, nodes[beam->nodes[1]].position, beam->orientation, beam->name);
+      const Matrix3 lambda = beam_frame(nodes[beam->nodes[0]].position, nodes[beam->nodes[1]].position,
+                                        beam->orientation, beam->name);
       const LocalBeam& local = cache.get(p);
       add_geometric(beam->nodes, [&](double elongation) {
         const double axial_force = p.youngs_modulus * p.area / p.length * elongation;
@@ -521,7 +581,8 @@ System assemble(const Model& model, const AssemblyOptions& options, const Progre
       });
     }
     for (const Truss& truss : model.trusses()) {
-      const double ea = model.materials()[truss.material].youngs_modulus * model.sections()[truss.section].area;
+      const double ea =
+          model.materials()[truss.material].youngs_modulus * model.sections()[truss.section].area;
       const Vector3& a = nodes[truss.nodes[0]].position;
       const Vector3& b = nodes[truss.nodes[1]].position;
       add_geometric(truss.nodes, [&](double elongation) {
@@ -536,8 +597,10 @@ System assemble(const Model& model, const AssemblyOptions& options, const Progre
     for (std::size_t k = 0; k < damping.values.size(); ++k) {
       damping.values[k] += alpha * mass.values[k] + beta * stiffness.values[k];
     }
-    for (const auto& t : mass.casing) damping.casing.emplace_back(t.row(), t.col(), alpha * t.value());
-    for (const auto& t : stiffness.casing) damping.casing.emplace_back(t.row(), t.col(), beta * t.value());
+    for (const auto& t : mass.casing)
+      damping.casing.emplace_back(t.row(), t.col(), alpha * t.value());
+    for (const auto& t : stiffness.casing)
+      damping.casing.emplace_back(t.row(), t.col(), beta * t.value());
     damping.casing_casing += alpha * mass.casing_casing + beta * stiffness.casing_casing;
     damping.touched = true;
   }

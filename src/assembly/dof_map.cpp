@@ -14,15 +14,21 @@ DofMap::DofMap(const Model& model) {
   master_.resize(n);
   transfer_.assign(n, Matrix6::Identity());
   index_.assign(6 * n, -1);
-  for (const Node& node : model.nodes()) node_names_.push_back(node.name);
+  for (const Node& node : model.nodes())
+    node_names_.push_back(node.name);
 
   // A node is used when something refers to it.
   std::vector<bool> used(n, false);
-  for (const Beam& beam : model.beams()) used[beam.nodes[0]] = used[beam.nodes[1]] = true;
-  for (const Tube& tube : model.tubes()) used[tube.beam.nodes[0]] = used[tube.beam.nodes[1]] = true;
-  for (const Truss& truss : model.trusses()) used[truss.nodes[0]] = used[truss.nodes[1]] = true;
-  for (const RigidBody& body : model.rigid_bodies()) used[body.node] = true;
-  for (const Bushing& bushing : model.bushings()) used[bushing.nodes[0]] = used[bushing.nodes[1]] = true;
+  for (const Beam& beam : model.beams())
+    used[beam.nodes[0]] = used[beam.nodes[1]] = true;
+  for (const Tube& tube : model.tubes())
+    used[tube.beam.nodes[0]] = used[tube.beam.nodes[1]] = true;
+  for (const Truss& truss : model.trusses())
+    used[truss.nodes[0]] = used[truss.nodes[1]] = true;
+  for (const RigidBody& body : model.rigid_bodies())
+    used[body.node] = true;
+  for (const Bushing& bushing : model.bushings())
+    used[bushing.nodes[0]] = used[bushing.nodes[1]] = true;
   std::vector<long> link_master(n, -1);
   for (const RigidLink& link : model.rigid_links()) {
     used[link.master] = used[link.slave] = true;
@@ -32,17 +38,21 @@ DofMap::DofMap(const Model& model) {
   const auto& fixed = model.fixed_dofs();
   const auto& casing = model.casing_attached();
   auto any_fixed = [&](std::size_t node) {
-    for (bool f : fixed[node]) if (f) return true;
+    for (bool f : fixed[node])
+      if (f)
+        return true;
     return false;
   };
 
   for (std::size_t i = 0; i < n; ++i) {
     master_[i] = i;
-    if (!used[i]) continue;
+    if (!used[i])
+      continue;
     if (link_master[i] < 0) {
       if (casing[i]) {
         if (any_fixed(i)) {
-          throw InputError("node '" + nodes[i].name + "'", "is both attached to the casing and fixed to the ground",
+          throw InputError("node '" + nodes[i].name + "'",
+                           "is both attached to the casing and fixed to the ground",
                            "remove the support or the casing attachment");
         }
         kind_[i] = NodeKind::casing;
@@ -78,8 +88,10 @@ DofMap::DofMap(const Model& model) {
   // A slave whose root is unused in its own right is still independent (the root is used by
   // the link); casing roots were handled above.
   for (std::size_t i = 0; i < n; ++i) {
-    if (kind_[i] == NodeKind::casing) grounded_ = true;
-    if (kind_[i] != NodeKind::independent) continue;
+    if (kind_[i] == NodeKind::casing)
+      grounded_ = true;
+    if (kind_[i] != NodeKind::independent)
+      continue;
     for (int d = 0; d < 6; ++d) {
       if (fixed[i][d]) {
         grounded_ = true;

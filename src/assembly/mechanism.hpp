@@ -10,20 +10,19 @@
 #include <string>
 #include <utility>
 
+#include "../format.hpp"
 #include "cmfm/assembly.hpp"
 #include "cmfm/dof_map.hpp"
 #include "cmfm/error.hpp"
-#include "../format.hpp"
 
 namespace cmfm::detail {
 
 using SparseMatrix = Eigen::SparseMatrix<double>;
 
-
 // y = (A - sigma B)^{-1} x for Spectra, by one sparse factorisation: CHOLMOD (supernodal where
 // it pays) when A - sigma B is positive definite, KLU (LGPL) LU otherwise.
 class ShiftInvertOperator {
-public:
+ public:
   using Scalar = double;
 
   ShiftInvertOperator(const SparseMatrix& a, const SparseMatrix& b, ProgressCallback progress = {})
@@ -37,13 +36,16 @@ public:
     cholesky_ = std::make_unique<Eigen::CholmodDecomposition<SparseMatrix, Eigen::Lower>>();
     cholesky_->cholmod().print = 0;  // a failed Cholesky is handled below, not printed
     cholesky_->compute(shifted);
-    if (cholesky_->info() == Eigen::Success) return;
+    if (cholesky_->info() == Eigen::Success)
+      return;
     cholesky_.reset();
     lu_ = std::make_unique<Eigen::KLU<SparseMatrix>>();
     lu_->compute(shifted);
     if (lu_->info() != Eigen::Success) {
-      throw NumericalError("undamped modes", "K - sigma M is singular at the shift sigma = " + format_number(sigma, 3) + " rad^2/s^2",
-                           "choose another shift (ModalOptions::shift), away from an eigenvalue");
+      throw NumericalError(
+          "undamped modes",
+          "K - sigma M is singular at the shift sigma = " + format_number(sigma, 3) + " rad^2/s^2",
+          "choose another shift (ModalOptions::shift), away from an eigenvalue");
     }
   }
 
@@ -56,12 +58,13 @@ public:
       y = lu_->solve(x);
     }
     ++operations_;
-    if (progress_) progress_("eigensolver", operations_, 0);
+    if (progress_)
+      progress_("eigensolver", operations_, 0);
   }
 
   int operations() const { return operations_; }
 
-private:
+ private:
   const SparseMatrix& a_;
   const SparseMatrix& b_;
   ProgressCallback progress_;
@@ -70,7 +73,6 @@ private:
   mutable int operations_ = 0;
 };
 
-
 /// max(1e-6, 1e-13 max_j K_jj / M_jj): the round-off of a computed zero eigenvalue, with margin.
 double zero_eigenvalue_threshold(const SparseMatrix& stiffness, const SparseMatrix& mass);
 
@@ -78,11 +80,13 @@ double zero_eigenvalue_threshold(const SparseMatrix& stiffness, const SparseMatr
 /// zero-energy modes than the model allows (none when supported, six when free), naming the DOFs
 /// that move; the rigid-body part (rigid_influence) is removed first in a free model.
 void check_zero_energy_modes(const SparseMatrix& mass, const DofMap& dofs, const MatrixX6& rigid_influence,
-                             const Eigen::VectorXd& eigenvalues, const Eigen::MatrixXd& shapes, double threshold);
+                             const Eigen::VectorXd& eigenvalues, const Eigen::MatrixXd& shapes,
+                             double threshold);
 
 /// For a stiffness that cannot be factorised: finds its lowest modes and throws the
 /// MechanismError that names the DOFs free to move (or a generic one if none is found).
-[[noreturn]] void report_singular_stiffness(const SparseMatrix& stiffness, const SparseMatrix& mass, const DofMap& dofs,
-                                            const MatrixX6& rigid_influence, const std::string& context);
+[[noreturn]] void report_singular_stiffness(const SparseMatrix& stiffness, const SparseMatrix& mass,
+                                            const DofMap& dofs, const MatrixX6& rigid_influence,
+                                            const std::string& context);
 
 }  // namespace cmfm::detail

@@ -24,8 +24,9 @@ Matrix3 beam_frame(const Vector3& node_a, const Vector3& node_b, const Vector3& 
   const Vector3 x = axis / length;
   const Vector3 y_raw = orientation - orientation.dot(x) * x;
   if (!(orientation.norm() > 0) || y_raw.norm() < 1e-6 * orientation.norm()) {
-    throw InputError("element '" + element + "'", "orientation vector is parallel to the element axis",
-                     "give an orientation vector (the local y direction) that is not parallel to the element");
+    throw InputError(
+        "element '" + element + "'", "orientation vector is parallel to the element axis",
+        "give an orientation vector (the local y direction) that is not parallel to the element");
   }
   const Vector3 y = y_raw.normalized();
   Matrix3 lambda;
@@ -160,7 +161,8 @@ BeamProperties BeamProperties::of(const Model& model, const Beam& beam) {
 BeamShape BeamProperties::shape() const {
   // phi = 12 E I / (G A_s L^2); a zero shear area means rigid in shear (phi = 0).
   auto phi = [&](double second_moment, double shear_area) {
-    if (theory == BeamTheory::euler_bernoulli || shear_area <= 0) return 0.0;
+    if (theory == BeamTheory::euler_bernoulli || shear_area <= 0)
+      return 0.0;
     return 12.0 * youngs_modulus * second_moment / (shear_modulus * shear_area * length * length);
   };
   return BeamShape(length, phi(second_moment_z, shear_area_y), phi(second_moment_y, shear_area_z));
@@ -208,8 +210,7 @@ Matrix12 beam_local_mass(const BeamProperties& beam) {
   for (const auto& point : detail::gauss5()) {
     const Matrix3x12 n = shape.translation(point.xi);
     const Matrix3x12 r = shape.rotation(point.xi);
-    m += point.weight * L * rho *
-         (beam.area * n.transpose() * n + r.transpose() * rotary.asDiagonal() * r);
+    m += point.weight * L * rho * (beam.area * n.transpose() * n + r.transpose() * rotary.asDiagonal() * r);
   }
   return 0.5 * (m + m.transpose());
 }
@@ -219,8 +220,7 @@ Matrix12 beam_local_geometric_stiffness(const BeamProperties& beam, double axial
   Matrix12 k = Matrix12::Zero();
   for (const auto& point : detail::gauss5()) {
     const Matrix3x12 du = shape.translation_derivative(point.xi);
-    k += point.weight * beam.length *
-         (du.row(1).transpose() * du.row(1) + du.row(2).transpose() * du.row(2));
+    k += point.weight * beam.length * (du.row(1).transpose() * du.row(1) + du.row(2).transpose() * du.row(2));
   }
   return axial_force * 0.5 * (k + k.transpose());
 }

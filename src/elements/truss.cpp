@@ -21,8 +21,7 @@ Matrix12 truss_stiffness(const Vector3& node_a, const Vector3& node_b, double ax
   return translational_blocks(axial_stiffness_ea / length * t * t.transpose());
 }
 
-Matrix12 truss_geometric_stiffness(const Vector3& node_a, const Vector3& node_b,
-                                   double axial_force) {
+Matrix12 truss_geometric_stiffness(const Vector3& node_a, const Vector3& node_b, double axial_force) {
   const Vector3 axis = node_b - node_a;
   const double length = axis.norm();
   const Vector3 t = axis / length;

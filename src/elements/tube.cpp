@@ -14,9 +14,9 @@ TubeFluidMatrices tube_local_fluid_matrices(const BeamShape& shape) {
     const Matrix3x12 n = shape.translation(point.xi);
     const Matrix3x12 dn = shape.translation_derivative(point.xi);
     const double w = point.weight * L;
-    f.mass += w * n.transpose() * n;                 // int N^T N ds
-    f.coriolis += 2.0 * w * n.transpose() * dn;      // 2 int N^T N' ds (C = Phi C1)
-    f.centrifugal -= w * dn.transpose() * dn;        // -int N'^T N' ds (times P)
+    f.mass += w * n.transpose() * n;             // int N^T N ds
+    f.coriolis += 2.0 * w * n.transpose() * dn;  // 2 int N^T N' ds (C = Phi C1)
+    f.centrifugal -= w * dn.transpose() * dn;    // -int N'^T N' ds (times P)
   }
   f.mass = 0.5 * (f.mass + f.mass.transpose());
   f.centrifugal = 0.5 * (f.centrifugal + f.centrifugal.transpose());

@@ -23,19 +23,23 @@ void write_atomically(const std::string& path, Write&& write) {
     throw;
   }
   std::error_code error;
-  if (ok) std::filesystem::rename(temporary, path, error);
+  if (ok)
+    std::filesystem::rename(temporary, path, error);
   if (!ok || error) {
     std::remove(temporary.c_str());
-    throw InputError("file '" + path + "'", "could not be written" + (error ? ": " + error.message() : std::string()),
+    throw InputError("file '" + path + "'",
+                     "could not be written" + (error ? ": " + error.message() : std::string()),
                      "check that the directory exists and is writable and that the disk is not full");
   }
 }
 
 // A CSV field, quoted as RFC 4180 asks when it holds a comma, a quote or a line break.
 std::string csv_field(const std::string& text) {
-  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
+  if (text.find_first_of(",\"\n\r") == std::string::npos)
+    return text;
   std::string quoted = "\"";
-  for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  for (char c : text)
+    quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
   return quoted + "\"";
 }
 
@@ -47,7 +51,8 @@ void write_matrix_market(const SparseMatrix& matrix, const std::string& path) {
   // double round-trip.
   write_atomically(path, [&](const std::string& temporary) {
     std::FILE* out = std::fopen(temporary.c_str(), "w");
-    if (!out) return false;
+    if (!out)
+      return false;
     bool ok = std::fprintf(out, "%%%%MatrixMarket matrix coordinate real general\n%ld %ld %ld\n",
                            static_cast<long>(matrix.rows()), static_cast<long>(matrix.cols()),
                            static_cast<long>(matrix.nonZeros())) > 0;
@@ -74,11 +79,12 @@ void export_matrix_market(const System& system, const std::string& directory) {
   }
   const std::filesystem::path dir(directory);
   const std::pair<const char*, const PartitionedMatrix*> matrices[] = {
-      {"M", &system.mass},           {"D", &system.damping},         {"K", &system.stiffness},
-      {"C1", &system.coriolis},      {"N2", &system.flow_stiffness}, {"Np", &system.pressure_stiffness}};
+      {"M", &system.mass},      {"D", &system.damping},         {"K", &system.stiffness},
+      {"C1", &system.coriolis}, {"N2", &system.flow_stiffness}, {"Np", &system.pressure_stiffness}};
   for (const auto& [name, matrix] : matrices) {
     write_matrix_market(matrix->free, (dir / (std::string(name) + ".mtx")).string());
-    write_matrix_market(matrix->casing, (dir / (std::string(name) + (name[1] ? "_12" : "12") + ".mtx")).string());
+    write_matrix_market(matrix->casing,
+                        (dir / (std::string(name) + (name[1] ? "_12" : "12") + ".mtx")).string());
   }
   write_matrix_market(system.rigid_influence.sparseView(0.0, 0.0), (dir / "R.mtx").string());
   write_atomically((dir / "dofs.csv").string(), [&](const std::string& temporary) {
@@ -86,7 +92,8 @@ void export_matrix_market(const System& system, const std::string& directory) {
     out << "index,node,direction\n";
     for (std::size_t dof = 0; dof < system.dofs.size(); ++dof) {
       const std::string& label = system.dofs.label(dof);
-      out << dof << ',' << csv_field(label.substr(0, label.rfind('.'))) << ',' << direction_name(system.dofs.direction_of(dof)) << '\n';
+      out << dof << ',' << csv_field(label.substr(0, label.rfind('.'))) << ','
+          << direction_name(system.dofs.direction_of(dof)) << '\n';
     }
     out.flush();
     return static_cast<bool>(out);

@@ -13,8 +13,8 @@
 #include <set>
 #include <sstream>
 
-#include "cmfm/tube_path.hpp"
 #include "../format.hpp"
+#include "cmfm/tube_path.hpp"
 
 namespace cmfm {
 
@@ -24,7 +24,8 @@ std::string SourceLocation::str() const {
 
 SourceLocation ModelFile::location_of_node(const std::string& node) const {
   const auto it = node_locations.find(node);
-  if (it != node_locations.end()) return it->second;
+  if (it != node_locations.end())
+    return it->second;
   return {files.empty() ? std::string() : files.front(), 1, 1};
 }
 
@@ -35,7 +36,8 @@ constexpr int kFormatVersion = 1;
 // Levenshtein distance, for "did you mean".
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t j = 0; j <= b.size(); ++j)
+    row[j] = j;
   for (std::size_t i = 1; i <= a.size(); ++i) {
     std::size_t diagonal = row[0];
     row[0] = i;
@@ -63,7 +65,8 @@ std::string suggestion(const std::string& word, const std::vector<std::string>& 
 
 std::string join(const std::vector<std::string>& words) {
   std::string out;
-  for (const std::string& w : words) out += (out.empty() ? "" : ", ") + w;
+  for (const std::string& w : words)
+    out += (out.empty() ? "" : ", ") + w;
   return out;
 }
 
@@ -74,12 +77,12 @@ struct Located {
 };
 
 class Loader {
-public:
+ public:
   Loader(const LoadOptions& options) : options_(options) {}
 
   ModelFile load(const std::string& text, const std::string& file);
 
-private:
+ private:
   // ---- locations and errors ----------------------------------------------------------
   SourceLocation where(const Located& value) const {
     const YAML::Mark mark = value.node.Mark();
@@ -89,7 +92,9 @@ private:
     throw ModelFileError(where(value), problem, fix);
   }
   void warn(const Located& value, const std::string& message) {
-    if (options_.strict) fail(value, message + " (an error with --strict)", "check the value and its unit (SI: metres, pascals, kilograms)");
+    if (options_.strict)
+      fail(value, message + " (an error with --strict)",
+           "check the value and its unit (SI: metres, pascals, kilograms)");
     result_.warnings.push_back({where(value), message});
   }
   // Runs a library call and gives any InputError it throws the location of `value`.
@@ -100,19 +105,25 @@ private:
     } catch (const ModelFileError&) {
       throw;
     } catch (const InputError& error) {
-      throw ModelFileError(where(value), (error.where().empty() ? "" : error.where() + ": ") + error.problem(), error.fix());
+      throw ModelFileError(
+          where(value), (error.where().empty() ? "" : error.where() + ": ") + error.problem(), error.fix());
     }
   }
 
   // ---- schema ------------------------------------------------------------------------
   Located child(const Located& map, const std::string& key) const { return {map.node[key], map.file}; }
-  bool has(const Located& map, const std::string& key) const { return map.node.IsMap() && map.node[key].IsDefined() && !map.node[key].IsNull(); }
+  bool has(const Located& map, const std::string& key) const {
+    return map.node.IsMap() && map.node[key].IsDefined() && !map.node[key].IsNull();
+  }
 
   void require_map(const Located& value, const std::string& what) const {
-    if (!value.node.IsMap()) fail(value, what + " must be a mapping of keys to values", "write it as 'key: value' lines or {key: value, ...}");
+    if (!value.node.IsMap())
+      fail(value, what + " must be a mapping of keys to values",
+           "write it as 'key: value' lines or {key: value, ...}");
   }
   void require_sequence(const Located& value, const std::string& what) const {
-    if (!value.node.IsSequence()) fail(value, what + " must be a list", "write it as [a, b, ...] or as '- item' lines");
+    if (!value.node.IsSequence())
+      fail(value, what + " must be a list", "write it as [a, b, ...] or as '- item' lines");
   }
   // Every key of `map` must be one of `allowed`; required ones must be present.
   void check_keys(const Located& map, const std::string& what, const std::vector<std::string>& allowed,
@@ -123,33 +134,44 @@ private:
       const Located key{entry.first, map.file};
       const std::string name = entry.first.Scalar();
       if (const auto it = seen.find(name); it != seen.end()) {
-        fail(key, "the key '" + name + "' is given twice in " + what + " (first at line " + std::to_string(it->second.line + 1) + ")",
+        fail(key,
+             "the key '" + name + "' is given twice in " + what + " (first at line " +
+                 std::to_string(it->second.line + 1) + ")",
              "keep one of them");
       }
       seen.emplace(name, entry.first.Mark());
       if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
         const std::string guess = suggestion(name, allowed);
         fail(key, "unknown key '" + name + "' in " + what,
-             guess.empty() ? "the keys allowed here are: " + join(allowed) : "did you mean '" + guess + "'? (allowed: " + join(allowed) + ")");
+             guess.empty() ? "the keys allowed here are: " + join(allowed)
+                           : "did you mean '" + guess + "'? (allowed: " + join(allowed) + ")");
       }
     }
     for (const std::string& key : required) {
-      if (!has(map, key)) fail(map, what + " lacks the key '" + key + "'", "add '" + key + ":' (see docs/model-format.md)");
+      if (!has(map, key))
+        fail(map, what + " lacks the key '" + key + "'", "add '" + key + ":' (see docs/model-format.md)");
     }
   }
 
   // ---- values --------------------------------------------------------------------------
   std::string text(const Located& value, const std::string& what) const {
-    if (!value.node.IsScalar()) fail(value, what + " must be a single value", "give a name or a number, not a list or mapping");
+    if (!value.node.IsScalar())
+      fail(value, what + " must be a single value", "give a name or a number, not a list or mapping");
     return value.node.Scalar();
   }
 
   double number(const Located& value, const std::string& what) const {
-    if (!value.node.IsDefined() || value.node.IsNull()) fail(value, what + " is missing", "give a number");
-    if (!value.node.IsScalar()) fail(value, what + " must be a number or an expression", "give a number such as 0.01, or an expression such as 2*r");
+    if (!value.node.IsDefined() || value.node.IsNull())
+      fail(value, what + " is missing", "give a number");
+    if (!value.node.IsScalar())
+      fail(value, what + " must be a number or an expression",
+           "give a number such as 0.01, or an expression such as 2*r");
     const std::string& expression = value.node.Scalar();
-    static const std::set<std::string> non_finite{".nan", ".NaN", ".NAN", ".inf", ".Inf", ".INF", "-.inf", "-.Inf", "-.INF", "+.inf", "+.Inf", "+.INF", "nan", "inf", "-inf"};
-    if (non_finite.count(expression)) fail(value, what + " is not finite ('" + expression + "')", "give a finite number");
+    static const std::set<std::string> non_finite{".nan",  ".NaN",  ".NAN",  ".inf",  ".Inf",
+                                                  ".INF",  "-.inf", "-.Inf", "-.INF", "+.inf",
+                                                  "+.Inf", "+.INF", "nan",   "inf",   "-inf"};
+    if (non_finite.count(expression))
+      fail(value, what + " is not finite ('" + expression + "')", "give a finite number");
     double result = 0;
     char* end = nullptr;
     const double direct = std::strtod(expression.c_str(), &end);
@@ -158,23 +180,28 @@ private:
     } else {
       try {
         mu::Parser parser;
-        for (const auto& [name, parameter] : result_.parameters) parser.DefineConst(name, parameter);
+        for (const auto& [name, parameter] : result_.parameters)
+          parser.DefineConst(name, parameter);
         parser.DefineConst("pi", M_PI);
         parser.SetExpr(expression);
         result = parser.Eval();
       } catch (const mu::Parser::exception_type& error) {
         const std::string unknown = error.GetCode() == mu::ecUNASSIGNABLE_TOKEN ? error.GetToken() : "";
         std::vector<std::string> names;
-        for (const auto& entry : result_.parameters) names.push_back(entry.first);
+        for (const auto& entry : result_.parameters)
+          names.push_back(entry.first);
         const std::string guess = unknown.empty() ? "" : suggestion(unknown, names);
         std::string message = error.GetMsg();
-        while (!message.empty() && (message.back() == '.' || message.back() == ' ')) message.pop_back();
+        while (!message.empty() && (message.back() == '.' || message.back() == ' '))
+          message.pop_back();
         fail(value, what + ": cannot evaluate '" + expression + "': " + message,
-             !guess.empty() ? "did you mean the parameter '" + guess + "'?"
-                            : "use numbers, the parameters defined above, + - * / ^ and functions such as sqrt, sin");
+             !guess.empty()
+                 ? "did you mean the parameter '" + guess + "'?"
+                 : "use numbers, the parameters defined above, + - * / ^ and functions such as sqrt, sin");
       }
     }
-    if (!std::isfinite(result)) fail(value, what + " is not finite ('" + expression + "')", "give a finite number");
+    if (!std::isfinite(result))
+      fail(value, what + " is not finite ('" + expression + "')", "give a finite number");
     return result;
   }
 
@@ -183,15 +210,20 @@ private:
     if (zero_allowed ? v < 0 : v <= 0) {
       std::ostringstream shown;
       shown << v;
-      const std::string written = value.node.Scalar() == shown.str() ? shown.str() : "'" + value.node.Scalar() + "' = " + shown.str();
-      fail(value, what + " is " + written + " but must be " + (zero_allowed ? "zero or positive" : "positive"), "give a positive value in SI units");
+      const std::string written =
+          value.node.Scalar() == shown.str() ? shown.str() : "'" + value.node.Scalar() + "' = " + shown.str();
+      fail(value,
+           what + " is " + written + " but must be " + (zero_allowed ? "zero or positive" : "positive"),
+           "give a positive value in SI units");
     }
     return v;
   }
 
   Vector3 vector3(const Located& value, const std::string& what) const {
-    if (!value.node.IsSequence() || value.node.size() != 3) fail(value, what + " must be a list of three numbers", "write it as [x, y, z] in metres");
-    return {number({value.node[0], value.file}, what + " x"), number({value.node[1], value.file}, what + " y"),
+    if (!value.node.IsSequence() || value.node.size() != 3)
+      fail(value, what + " must be a list of three numbers", "write it as [x, y, z] in metres");
+    return {number({value.node[0], value.file}, what + " x"),
+            number({value.node[1], value.file}, what + " y"),
             number({value.node[2], value.file}, what + " z")};
   }
 
@@ -202,10 +234,12 @@ private:
     const auto it = known.find(name);
     if (it == known.end()) {
       std::vector<std::string> names;
-      for (const auto& entry : known) names.push_back(entry.first);
+      for (const auto& entry : known)
+        names.push_back(entry.first);
       const std::string guess = suggestion(name, names);
       fail(value, kind + " '" + name + "' is not defined",
-           guess.empty() ? (names.empty() ? "define it first" : "defined " + kind + "s: " + join(names)) : "did you mean '" + guess + "'?");
+           guess.empty() ? (names.empty() ? "define it first" : "defined " + kind + "s: " + join(names))
+                         : "did you mean '" + guess + "'?");
     }
     return it->second;
   }
@@ -231,17 +265,22 @@ private:
   void build_damping_and_operating_point();
   std::size_t node_at(const Located& value, const std::string& what);
   // The optional 'theory' and 'rotary_inertia' keys of an element or a tube.
-  void read_beam_theory(const Located& value, const std::string& what, BeamTheory& theory, bool& rotary_inertia) const {
+  void read_beam_theory(const Located& value, const std::string& what, BeamTheory& theory,
+                        bool& rotary_inertia) const {
     if (has(value, "theory")) {
       const std::string name = text(child(value, "theory"), what + " theory");
-      if (name == "timoshenko") theory = BeamTheory::timoshenko;
-      else if (name != "euler_bernoulli") fail(child(value, "theory"), what + ": unknown theory '" + name + "'", "use euler_bernoulli or timoshenko");
+      if (name == "timoshenko")
+        theory = BeamTheory::timoshenko;
+      else if (name != "euler_bernoulli")
+        fail(child(value, "theory"), what + ": unknown theory '" + name + "'",
+             "use euler_bernoulli or timoshenko");
     }
     if (has(value, "rotary_inertia")) {
       try {
         rotary_inertia = child(value, "rotary_inertia").node.as<bool>();
       } catch (const YAML::Exception&) {
-        fail(child(value, "rotary_inertia"), what + " rotary_inertia must be true or false", "write true or false");
+        fail(child(value, "rotary_inertia"), what + " rotary_inertia must be true or false",
+             "write true or false");
       }
     }
   }
@@ -260,9 +299,9 @@ private:
 };
 
 const std::vector<std::string> kTopLevelKeys = {
-    "cmfm_model", "include", "parameters", "materials", "sections", "fluids", "operating_point", "casing",
-    "nodes", "elements", "tubes", "rigid_bodies", "bushings", "rigid_links", "supports", "actuators",
-    "sensors", "inputs", "outputs", "damping"};
+    "cmfm_model", "include",   "parameters", "materials", "sections",     "fluids",   "operating_point",
+    "casing",     "nodes",     "elements",   "tubes",     "rigid_bodies", "bushings", "rigid_links",
+    "supports",   "actuators", "sensors",    "inputs",    "outputs",      "damping"};
 
 // Line and column (1-based) of byte offset `at` in text.
 SourceLocation position_in(const std::string& text, std::size_t at, const std::string& file) {
@@ -285,9 +324,11 @@ void check_utf8_and_quotes(const std::string& text, const std::string& file) {
     const unsigned char c = static_cast<unsigned char>(text[i]);
     const int length = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
     bool valid = length > 0 && i + static_cast<std::size_t>(length) <= text.size();
-    for (int k = 1; valid && k < length; ++k) valid = (static_cast<unsigned char>(text[i + static_cast<std::size_t>(k)]) >> 6) == 0x2;
+    for (int k = 1; valid && k < length; ++k)
+      valid = (static_cast<unsigned char>(text[i + static_cast<std::size_t>(k)]) >> 6) == 0x2;
     if (!valid) {
-      throw ModelFileError(position_in(text, i, file), "the file is not UTF-8 text (byte " + std::to_string(c) + ")",
+      throw ModelFileError(position_in(text, i, file),
+                           "the file is not UTF-8 text (byte " + std::to_string(c) + ")",
                            "save the file as UTF-8");
     }
     i += static_cast<std::size_t>(length);
@@ -298,17 +339,22 @@ void check_utf8_and_quotes(const std::string& text, const std::string& file) {
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (quote == '"') {
-      if (c == '\\') ++i;
-      else if (c == '"') quote = 0;
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        quote = 0;
       continue;
     }
     if (quote == '\'') {
-      if (c == '\'' && i + 1 < text.size() && text[i + 1] == '\'') ++i;
-      else if (c == '\'') quote = 0;
+      if (c == '\'' && i + 1 < text.size() && text[i + 1] == '\'')
+        ++i;
+      else if (c == '\'')
+        quote = 0;
       continue;
     }
     if (c == '#' && (i == 0 || text[i - 1] == ' ' || text[i - 1] == '\t' || text[i - 1] == '\n')) {
-      while (i < text.size() && text[i] != '\n') ++i;
+      while (i < text.size() && text[i] != '\n')
+        ++i;
       previous = '\n';
       continue;
     }
@@ -318,10 +364,13 @@ void check_utf8_and_quotes(const std::string& text, const std::string& file) {
       opened = i;
       continue;
     }
-    if (c != ' ' && c != '\t' && c != '\r') previous = c;
+    if (c != ' ' && c != '\t' && c != '\r')
+      previous = c;
   }
   if (quote) {
-    throw ModelFileError(position_in(text, opened, file), std::string("YAML syntax error: the ") + (quote == '"' ? "double" : "single") + " quote opened here is never closed",
+    throw ModelFileError(position_in(text, opened, file),
+                         std::string("YAML syntax error: the ") + (quote == '"' ? "double" : "single") +
+                             " quote opened here is never closed",
                          "close the quoted text on the same line");
   }
   // yaml-cpp's Load reads the first document only: a '---' after content starts a second one.
@@ -332,7 +381,8 @@ void check_utf8_and_quotes(const std::string& text, const std::string& file) {
     const std::size_t first = line.find_first_not_of(" \t\r");
     if (line.rfind("---", 0) == 0 && (line.size() == 3 || line[3] == ' ' || line[3] == '\r')) {
       if (content) {
-        throw ModelFileError(position_in(text, begin, file), "the file holds more than one YAML document ('---')",
+        throw ModelFileError(position_in(text, begin, file),
+                             "the file holds more than one YAML document ('---')",
                              "keep one model per file; use 'include:' to combine files");
       }
     } else if (first != std::string::npos && line[first] != '#' && line.rfind("%", 0) != 0) {
@@ -356,7 +406,8 @@ YAML::Node Loader::parse(const std::string& text, const std::string& file) const
           ++column;
         }
       }
-      throw ModelFileError({file, line, column}, "the file contains a binary control character (byte " + std::to_string(c) + ")",
+      throw ModelFileError({file, line, column},
+                           "the file contains a binary control character (byte " + std::to_string(c) + ")",
                            "give a YAML text file (UTF-8)");
     }
   }
@@ -364,10 +415,12 @@ YAML::Node Loader::parse(const std::string& text, const std::string& file) const
   try {
     return YAML::Load(text);
   } catch (const YAML::ParserException& error) {
-    throw ModelFileError({file, error.mark.line + 1, error.mark.column + 1}, "YAML syntax error: " + error.msg,
-                         "fix the syntax (indentation with spaces, 'key: value', lists in [ ] or '- ' lines)");
+    throw ModelFileError(
+        {file, error.mark.line + 1, error.mark.column + 1}, "YAML syntax error: " + error.msg,
+        "fix the syntax (indentation with spaces, 'key: value', lists in [ ] or '- ' lines)");
   } catch (const YAML::Exception& error) {
-    throw ModelFileError({file, error.mark.line + 1, error.mark.column + 1}, "YAML error: " + error.msg, "fix the syntax");
+    throw ModelFileError({file, error.mark.line + 1, error.mark.column + 1}, "YAML error: " + error.msg,
+                         "fix the syntax");
   }
 }
 
@@ -375,21 +428,28 @@ std::string read_file(const std::string& path, const SourceLocation& from, std::
   std::error_code error;
   const auto size = std::filesystem::file_size(path, error);
   if (error || std::filesystem::is_directory(path)) {
-    throw ModelFileError(from, "cannot read the model file '" + path + "'" + (error ? ": " + error.message() : std::string(": it is a directory")),
+    throw ModelFileError(from,
+                         "cannot read the model file '" + path + "'" +
+                             (error ? ": " + error.message() : std::string(": it is a directory")),
                          "check the path");
   }
   if (size > max_size) {
-    throw ModelFileError(from, "the model file '" + path + "' is " + std::to_string(size) + " bytes, more than the limit of " + std::to_string(max_size),
-                         "a model file describes geometry, not meshes: use tube paths with max_element_length");
+    throw ModelFileError(
+        from,
+        "the model file '" + path + "' is " + std::to_string(size) + " bytes, more than the limit of " +
+            std::to_string(max_size),
+        "a model file describes geometry, not meshes: use tube paths with max_element_length");
   }
   std::ifstream in(path, std::ios::binary);
   std::ostringstream text;
   text << in.rdbuf();
-  if (!in) throw ModelFileError(from, "cannot read the model file '" + path + "'", "check the path and permissions");
+  if (!in)
+    throw ModelFileError(from, "cannot read the model file '" + path + "'", "check the path and permissions");
   return text.str();
 }
 
-void Loader::read_document(const std::string& source, const std::string& file, std::vector<std::string>& stack) {
+void Loader::read_document(const std::string& source, const std::string& file,
+                           std::vector<std::string>& stack) {
   const YAML::Node root = parse(source, file);
   const Located doc{root, file};
   if (!root.IsDefined() || root.IsNull()) {
@@ -400,14 +460,17 @@ void Loader::read_document(const std::string& source, const std::string& file, s
       const std::size_t first = line.find_first_not_of(" \t\r");
       blank = first == std::string::npos || line[first] == '#';
     }
-    throw ModelFileError({file, 1, 1}, blank ? "the file is empty" : "the file holds no model (its YAML is a null value)",
+    throw ModelFileError({file, 1, 1},
+                         blank ? "the file is empty" : "the file holds no model (its YAML is a null value)",
                          "start it with 'cmfm_model: 1' (see docs/model-format.md)");
   }
-  if (!root.IsMap()) fail(doc, "the top level of a model file must be a mapping", "start the file with 'cmfm_model: 1'");
+  if (!root.IsMap())
+    fail(doc, "the top level of a model file must be a mapping", "start the file with 'cmfm_model: 1'");
   check_keys(doc, "the model file", kTopLevelKeys, {"cmfm_model"});
   const Located version = child(doc, "cmfm_model");
   if (number(version, "cmfm_model (the format version)") != kFormatVersion) {
-    fail(version, "format version " + version.node.Scalar() + " is not supported", "this cmfm reads 'cmfm_model: 1'");
+    fail(version, "format version " + version.node.Scalar() + " is not supported",
+         "this cmfm reads 'cmfm_model: 1'");
   }
   stack.push_back(std::filesystem::weakly_canonical(file).string());
   result_.files.push_back(file);
@@ -419,13 +482,16 @@ void Loader::read_document(const std::string& source, const std::string& file, s
       const std::string path = (base / relative).string();
       const std::string canonical = std::filesystem::weakly_canonical(path).string();
       if (std::find(stack.begin(), stack.end(), canonical) != stack.end()) {
-        fail(item, "including '" + relative + "' makes a loop of includes", "remove the include that leads back to this file");
+        fail(item, "including '" + relative + "' makes a loop of includes",
+             "remove the include that leads back to this file");
       }
-      if (!included_.insert(canonical).second) return;  // each file is read once (diamond includes)
+      if (!included_.insert(canonical).second)
+        return;  // each file is read once (diamond includes)
       read_document(read_file(path, where(item), options_.max_file_size), path, stack);
     };
     if (includes.node.IsSequence()) {
-      for (const auto& item : includes.node) include_one({item, file});
+      for (const auto& item : includes.node)
+        include_one({item, file});
     } else {
       include_one(includes);
     }
@@ -438,14 +504,16 @@ std::vector<std::pair<Located, Located>> Loader::entries(const std::string& key)
   std::vector<std::pair<Located, Located>> out;
   std::map<std::string, Located> seen;
   for (const Located& doc : documents_) {
-    if (!has(doc, key)) continue;
+    if (!has(doc, key))
+      continue;
     const Located section = child(doc, key);
     require_map(section, "'" + key + "'");
     for (const auto& entry : section.node) {
       const Located name{entry.first, doc.file};
       const std::string n = entry.first.Scalar();
       if (const auto it = seen.find(n); it != seen.end()) {
-        fail(name, "'" + n + "' is defined twice in '" + key + "' (first at " + where(it->second).str() + ")", "give every entry a unique name");
+        fail(name, "'" + n + "' is defined twice in '" + key + "' (first at " + where(it->second).str() + ")",
+             "give every entry a unique name");
       }
       seen.emplace(n, name);
       out.push_back({name, {entry.second, doc.file}});
@@ -460,20 +528,27 @@ void Loader::build_parameters() {
     const Located& value = entry.second;
     const std::string name = key.node.Scalar();
     if (name.empty() || !(std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_') ||
-        !std::all_of(name.begin(), name.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; })) {
-      fail(key, "'" + name + "' is not a valid parameter name", "use letters, digits and _, starting with a letter or _");
+        !std::all_of(name.begin(), name.end(),
+                     [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; })) {
+      fail(key, "'" + name + "' is not a valid parameter name",
+           "use letters, digits and _, starting with a letter or _");
     }
-    if (name == "pi") fail(key, "'pi' is a built-in constant and cannot be a parameter", "choose another name");
+    if (name == "pi")
+      fail(key, "'pi' is a built-in constant and cannot be a parameter", "choose another name");
     const auto override_value = options_.parameter_overrides.find(name);
-    result_.parameters[name] = override_value != options_.parameter_overrides.end() ? override_value->second : number(value, "parameter '" + name + "'");
+    result_.parameters[name] = override_value != options_.parameter_overrides.end()
+                                   ? override_value->second
+                                   : number(value, "parameter '" + name + "'");
   }
   for (const auto& [name, value] : options_.parameter_overrides) {
     (void)value;
     if (!result_.parameters.count(name)) {
       std::vector<std::string> names;
-      for (const auto& entry : result_.parameters) names.push_back(entry.first);
+      for (const auto& entry : result_.parameters)
+        names.push_back(entry.first);
       const std::string guess = suggestion(name, names);
-      throw ModelFileError({result_.files.front(), 1, 1}, "--set " + name + ": the model has no parameter '" + name + "'",
+      throw ModelFileError({result_.files.front(), 1, 1},
+                           "--set " + name + ": the model has no parameter '" + name + "'",
                            guess.empty() ? "parameters: " + join(names) : "did you mean '" + guess + "'?");
     }
   }
@@ -489,26 +564,37 @@ void Loader::build_materials() {
     const double e = positive(child(value, "E"), what + " E");
     const double density = positive(child(value, "density"), what + " density", true);
     Material material;
-    if (has(value, "G") == has(value, "nu")) fail(value, what + " needs exactly one of 'nu' and 'G'", "give Poisson's ratio nu (0.3 for steel) or the shear modulus G");
+    if (has(value, "G") == has(value, "nu"))
+      fail(value, what + " needs exactly one of 'nu' and 'G'",
+           "give Poisson's ratio nu (0.3 for steel) or the shear modulus G");
     if (has(value, "nu")) {
-      material = at(child(value, "nu"), [&] { return Material::from_poisson(name, e, number(child(value, "nu"), what + " nu"), density); });
+      material = at(child(value, "nu"), [&] {
+        return Material::from_poisson(name, e, number(child(value, "nu"), what + " nu"), density);
+      });
     } else {
       material = {name, e, positive(child(value, "G"), what + " G"), density};
     }
-    if (e < 1e8 || e > 2e12) warn(child(value, "E"), what + ": E = " + child(value, "E").node.Scalar() + " Pa is implausible for a structural material (expected 1e8 to 2e12 Pa)");
-    if (density > 0 && (density < 100 || density > 25000)) warn(child(value, "density"), what + ": density " + child(value, "density").node.Scalar() + " kg/m^3 is implausible for a solid (expected 100 to 25000)");
+    if (e < 1e8 || e > 2e12)
+      warn(child(value, "E"), what + ": E = " + child(value, "E").node.Scalar() +
+                                  " Pa is implausible for a structural material (expected 1e8 to 2e12 Pa)");
+    if (density > 0 && (density < 100 || density > 25000))
+      warn(child(value, "density"), what + ": density " + child(value, "density").node.Scalar() +
+                                        " kg/m^3 is implausible for a solid (expected 100 to 25000)");
     materials_[name] = at(key, [&] { return result_.model.add_material(material); });
   }
 }
 
 void Loader::plausibility_of_section(const Located& value, const Section& section) {
   if (section.kind == Section::Kind::circular_tube && section.outer_diameter > 0.5) {
-    warn(value, "section '" + section.name + "': an outer diameter of " + std::to_string(section.outer_diameter) +
+    warn(value, "section '" + section.name + "': an outer diameter of " +
+                    std::to_string(section.outer_diameter) +
                     " m is implausible for a flow-meter tube (was mm meant? the unit is metres)");
   }
-  if (section.kind == Section::Kind::circular_tube && section.bore_area > 0 && section.wall > 0.3 * section.outer_diameter) {
-    warn(value, "section '" + section.name + "': a wall of " + std::to_string(section.wall) + " m leaves a bore of only " +
-                    std::to_string(section.outer_diameter - 2 * section.wall) + " m, implausibly thick for a tube");
+  if (section.kind == Section::Kind::circular_tube && section.bore_area > 0 &&
+      section.wall > 0.3 * section.outer_diameter) {
+    warn(value, "section '" + section.name + "': a wall of " + std::to_string(section.wall) +
+                    " m leaves a bore of only " + std::to_string(section.outer_diameter - 2 * section.wall) +
+                    " m, implausibly thick for a tube");
   }
 }
 
@@ -518,21 +604,34 @@ void Loader::build_sections() {
     const Located& value = entry.second;
     const std::string name = key.node.Scalar();
     const std::string what = "section '" + name + "'";
-    check_keys(value, what, {"outer_diameter", "wall", "diameter", "area", "Iy", "Iz", "J", "shear_area_y", "shear_area_z", "bore_area"});
+    check_keys(value, what,
+               {"outer_diameter", "wall", "diameter", "area", "Iy", "Iz", "J", "shear_area_y", "shear_area_z",
+                "bore_area"});
     Section section;
     if (has(value, "outer_diameter")) {
       check_keys(value, what + " (a circular tube)", {"outer_diameter", "wall"}, {"outer_diameter", "wall"});
-      section = at(value, [&] { return Section::circular_tube(name, positive(child(value, "outer_diameter"), what + " outer_diameter"), positive(child(value, "wall"), what + " wall")); });
+      section = at(value, [&] {
+        return Section::circular_tube(name,
+                                      positive(child(value, "outer_diameter"), what + " outer_diameter"),
+                                      positive(child(value, "wall"), what + " wall"));
+      });
     } else if (has(value, "diameter")) {
       check_keys(value, what + " (a solid rod)", {"diameter"}, {"diameter"});
-      section = at(value, [&] { return Section::circular_rod(name, positive(child(value, "diameter"), what + " diameter")); });
-    } else {
-      check_keys(value, what + " (a generic section)", {"area", "Iy", "Iz", "J", "shear_area_y", "shear_area_z", "bore_area"}, {"area", "Iy", "Iz", "J"});
-      auto optional = [&](const char* k) { return has(value, k) ? positive(child(value, k), what + " " + k, true) : 0.0; };
       section = at(value, [&] {
-        return Section::generic(name, positive(child(value, "area"), what + " area"), positive(child(value, "Iy"), what + " Iy"),
-                                positive(child(value, "Iz"), what + " Iz"), positive(child(value, "J"), what + " J"),
-                                optional("shear_area_y"), optional("shear_area_z"), optional("bore_area"));
+        return Section::circular_rod(name, positive(child(value, "diameter"), what + " diameter"));
+      });
+    } else {
+      check_keys(value, what + " (a generic section)",
+                 {"area", "Iy", "Iz", "J", "shear_area_y", "shear_area_z", "bore_area"},
+                 {"area", "Iy", "Iz", "J"});
+      auto optional = [&](const char* k) {
+        return has(value, k) ? positive(child(value, k), what + " " + k, true) : 0.0;
+      };
+      section = at(value, [&] {
+        return Section::generic(
+            name, positive(child(value, "area"), what + " area"), positive(child(value, "Iy"), what + " Iy"),
+            positive(child(value, "Iz"), what + " Iz"), positive(child(value, "J"), what + " J"),
+            optional("shear_area_y"), optional("shear_area_z"), optional("bore_area"));
       });
     }
     plausibility_of_section(value, section);
@@ -547,8 +646,11 @@ void Loader::build_fluids() {
     const std::string name = key.node.Scalar();
     const std::string what = "fluid '" + name + "'";
     check_keys(value, what, {"density", "pressure"}, {"density"});
-    Fluid fluid{name, positive(child(value, "density"), what + " density"), has(value, "pressure") ? number(child(value, "pressure"), what + " pressure") : 0.0};
-    if (fluid.density > 25000) warn(child(value, "density"), what + ": density " + child(value, "density").node.Scalar() + " kg/m^3 is implausible");
+    Fluid fluid{name, positive(child(value, "density"), what + " density"),
+                has(value, "pressure") ? number(child(value, "pressure"), what + " pressure") : 0.0};
+    if (fluid.density > 25000)
+      warn(child(value, "density"),
+           what + ": density " + child(value, "density").node.Scalar() + " kg/m^3 is implausible");
     fluids_[name] = at(key, [&] { return result_.model.add_fluid(fluid); });
   }
 }
@@ -563,7 +665,8 @@ void Loader::build_nodes() {
     const Located& key = entry.first;
     const Located& value = entry.second;
     const std::string name = key.node.Scalar();
-    if (nodes_.count(name)) fail(key, "node '" + name + "' is defined twice", "give every node a unique name");
+    if (nodes_.count(name))
+      fail(key, "node '" + name + "' is defined twice", "give every node a unique name");
     add_node(name, vector3(value, "node '" + name + "' position"), key);
   }
 }
@@ -582,21 +685,26 @@ void Loader::build_elements() {
     const std::string name = key.node.Scalar();
     const std::string what = "element '" + name + "'";
     require_map(value, what);
-    if (!has(value, "type")) fail(value, what + " lacks the key 'type'", "add 'type: beam', 'tube' or 'truss'");
+    if (!has(value, "type"))
+      fail(value, what + " lacks the key 'type'", "add 'type: beam', 'tube' or 'truss'");
     const std::string type = text(child(value, "type"), what + " type");
     const std::vector<std::string> types{"beam", "tube", "truss"};
     if (std::find(types.begin(), types.end(), type) == types.end()) {
       const std::string guess = suggestion(type, types);
-      fail(child(value, "type"), what + ": unknown element type '" + type + "'", guess.empty() ? "use beam, tube or truss" : "did you mean '" + guess + "'?");
+      fail(child(value, "type"), what + ": unknown element type '" + type + "'",
+           guess.empty() ? "use beam, tube or truss" : "did you mean '" + guess + "'?");
     }
     if (type == "truss") {
       check_keys(value, what, {"type", "nodes", "section", "material"}, {"nodes", "section", "material"});
     } else {
-      check_keys(value, what, {"type", "nodes", "section", "material", "orientation", "theory", "rotary_inertia", "fluid", "flow_fraction"},
+      check_keys(value, what,
+                 {"type", "nodes", "section", "material", "orientation", "theory", "rotary_inertia", "fluid",
+                  "flow_fraction"},
                  {"nodes", "section", "material"});
     }
     const Located nodes = child(value, "nodes");
-    if (!nodes.node.IsSequence() || nodes.node.size() != 2) fail(nodes, what + " nodes must be a list of two node names", "write nodes: [a, b]");
+    if (!nodes.node.IsSequence() || nodes.node.size() != 2)
+      fail(nodes, what + " nodes must be a list of two node names", "write nodes: [a, b]");
     const std::size_t a = node_at({nodes.node[0], value.file}, what + " node");
     const std::size_t b = node_at({nodes.node[1], value.file}, what + " node");
     const std::size_t section = reference(child(value, "section"), sections_, "section");
@@ -611,17 +719,22 @@ void Loader::build_elements() {
       beam.orientation = vector3(child(value, "orientation"), what + " orientation");
     } else {
       // Default orientation: global z, or global y for an element along z.
-      const Vector3 axis = (result_.model.nodes()[b].position - result_.model.nodes()[a].position).normalized();
+      const Vector3 axis =
+          (result_.model.nodes()[b].position - result_.model.nodes()[a].position).normalized();
       beam.orientation = std::abs(axis.z()) > 0.9 ? Vector3::UnitY() : Vector3::UnitZ();
     }
     read_beam_theory(value, what, beam.theory, beam.rotary_inertia);
     if (type == "beam") {
-      if (has(value, "fluid") || has(value, "flow_fraction")) fail(value, what + ": a beam carries no fluid", "use 'type: tube' for a fluid-conveying element");
+      if (has(value, "fluid") || has(value, "flow_fraction"))
+        fail(value, what + ": a beam carries no fluid", "use 'type: tube' for a fluid-conveying element");
       at(orientation_node, [&] { return result_.model.add_beam(beam); });
     } else {
-      if (!has(value, "fluid")) fail(value, what + " lacks the key 'fluid'", "add 'fluid: NAME' (a tube conveys a fluid)");
+      if (!has(value, "fluid"))
+        fail(value, what + " lacks the key 'fluid'", "add 'fluid: NAME' (a tube conveys a fluid)");
       const std::size_t fluid = reference(child(value, "fluid"), fluids_, "fluid");
-      const double fraction = has(value, "flow_fraction") ? positive(child(value, "flow_fraction"), what + " flow_fraction", true) : 1.0;
+      const double fraction = has(value, "flow_fraction")
+                                  ? positive(child(value, "flow_fraction"), what + " flow_fraction", true)
+                                  : 1.0;
       at(orientation_node, [&] { return result_.model.add_tube(beam, fluid, fraction); });
     }
   }
@@ -633,23 +746,30 @@ void Loader::build_tubes() {
     const Located& value = entry.second;
     const std::string name = key.node.Scalar();
     const std::string what = "tube '" + name + "'";
-    check_keys(value, what,
-               {"section", "material", "fluid", "path", "bend_radius", "max_element_length", "elements_per_bend", "orientation",
-                "theory", "rotary_inertia", "flow_fraction", "ends", "points"},
-               {"section", "material", "fluid", "path", "max_element_length"});
+    check_keys(
+        value, what,
+        {"section", "material", "fluid", "path", "bend_radius", "max_element_length", "elements_per_bend",
+         "orientation", "theory", "rotary_inertia", "flow_fraction", "ends", "points"},
+        {"section", "material", "fluid", "path", "max_element_length"});
     const std::size_t section = reference(child(value, "section"), sections_, "section");
     const std::size_t material = reference(child(value, "material"), materials_, "material");
     const std::size_t fluid = reference(child(value, "fluid"), fluids_, "fluid");
     TubePath path;
     const Located corners = child(value, "path");
     require_sequence(corners, what + " path");
-    for (const auto& corner : corners.node) path.corners.push_back(vector3({corner, value.file}, what + " path point"));
+    for (const auto& corner : corners.node)
+      path.corners.push_back(vector3({corner, value.file}, what + " path point"));
     const std::size_t inner = path.corners.size() >= 2 ? path.corners.size() - 2 : 0;
     if (has(value, "bend_radius")) {
       const Located radius = child(value, "bend_radius");
       if (radius.node.IsSequence()) {
-        if (radius.node.size() != inner) fail(radius, what + " has " + std::to_string(radius.node.size()) + " bend radii for " + std::to_string(inner) + " corners", "give one radius per inner corner, or one for all");
-        for (const auto& r : radius.node) path.bend_radii.push_back(positive({r, value.file}, what + " bend_radius", true));
+        if (radius.node.size() != inner)
+          fail(radius,
+               what + " has " + std::to_string(radius.node.size()) + " bend radii for " +
+                   std::to_string(inner) + " corners",
+               "give one radius per inner corner, or one for all");
+        for (const auto& r : radius.node)
+          path.bend_radii.push_back(positive({r, value.file}, what + " bend_radius", true));
       } else {
         path.bend_radii.assign(inner, positive(radius, what + " bend_radius", true));
       }
@@ -659,8 +779,14 @@ void Loader::build_tubes() {
     path.max_element_length = positive(child(value, "max_element_length"), what + " max_element_length");
     if (has(value, "elements_per_bend")) {
       const double count = positive(child(value, "elements_per_bend"), what + " elements_per_bend");
-      if (count != std::floor(count)) fail(child(value, "elements_per_bend"), what + " elements_per_bend must be a whole number", "give an integer such as 8");
-      if (count > 10000) fail(child(value, "elements_per_bend"), what + " elements_per_bend is " + child(value, "elements_per_bend").node.Scalar() + ", more than 10000", "a bend needs a few dozen elements at most");
+      if (count != std::floor(count))
+        fail(child(value, "elements_per_bend"), what + " elements_per_bend must be a whole number",
+             "give an integer such as 8");
+      if (count > 10000)
+        fail(child(value, "elements_per_bend"),
+             what + " elements_per_bend is " + child(value, "elements_per_bend").node.Scalar() +
+                 ", more than 10000",
+             "a bend needs a few dozen elements at most");
       path.elements_per_bend = static_cast<int>(count);
     }
     // Named points: by corner (1-based index of an inner corner), by arc length, or by position.
@@ -673,9 +799,12 @@ void Loader::build_tubes() {
         const Located point{entry.second, value.file};
         const std::string point_name = entry.first.Scalar();
         check_keys(point, what + " point '" + point_name + "'", {"corner", "arc_length", "at"});
-        if (point.node.size() != 1) fail(point, what + " point '" + point_name + "' needs exactly one of corner, arc_length, at", "give one way to place it");
+        if (point.node.size() != 1)
+          fail(point, what + " point '" + point_name + "' needs exactly one of corner, arc_length, at",
+               "give one way to place it");
         if (has(point, "arc_length")) {
-          path.stations.push_back(positive(child(point, "arc_length"), what + " point '" + point_name + "' arc_length", true));
+          path.stations.push_back(
+              positive(child(point, "arc_length"), what + " point '" + point_name + "' arc_length", true));
           by_station.push_back({point_name, point});
         } else if (has(point, "corner")) {
           by_corner.push_back({point_name, point});
@@ -685,20 +814,27 @@ void Loader::build_tubes() {
       }
     }
     double polyline_length = 0;
-    for (std::size_t i = 0; i + 1 < path.corners.size(); ++i) polyline_length += (path.corners[i + 1] - path.corners[i]).norm();
+    for (std::size_t i = 0; i + 1 < path.corners.size(); ++i)
+      polyline_length += (path.corners[i + 1] - path.corners[i]).norm();
     if (polyline_length / path.max_element_length > 2e6) {
-      fail(child(value, "max_element_length"), what + " would have about " + std::to_string(static_cast<long>(polyline_length / path.max_element_length)) + " elements (limit 2e6)",
+      fail(child(value, "max_element_length"),
+           what + " would have about " +
+               std::to_string(static_cast<long>(polyline_length / path.max_element_length)) +
+               " elements (limit 2e6)",
            "choose a larger max_element_length");
     }
     // Generic sections have no diameter: they are still checked for crossing centre lines.
     double clearance = 1e-9 * polyline_length;
     const Section& tube_section = result_.model.sections()[section];
-    if (tube_section.kind == Section::Kind::circular_tube && path.max_element_length < 0.5 * tube_section.outer_diameter) {
-      warn(child(value, "max_element_length"), what + ": elements of at most " + std::to_string(path.max_element_length) +
-                                                   " m are shorter than half the tube's diameter; beam theory gains nothing from them and the "
-                                                   "stiffness becomes ill-conditioned (the lowest modes drown in round-off)");
+    if (tube_section.kind == Section::Kind::circular_tube &&
+        path.max_element_length < 0.5 * tube_section.outer_diameter) {
+      warn(child(value, "max_element_length"),
+           what + ": elements of at most " + std::to_string(path.max_element_length) +
+               " m are shorter than half the tube's diameter; beam theory gains nothing from them and the "
+               "stiffness becomes ill-conditioned (the lowest modes drown in round-off)");
     }
-    if (result_.model.sections()[section].kind == Section::Kind::circular_tube) clearance = result_.model.sections()[section].outer_diameter;
+    if (result_.model.sections()[section].kind == Section::Kind::circular_tube)
+      clearance = result_.model.sections()[section].outer_diameter;
     // A named point beyond the path's end is reported at its arc_length.
     const DiscretisedPath without_stations = at(corners, [&] {
       TubePath bare = path;
@@ -708,12 +844,14 @@ void Loader::build_tubes() {
     for (std::size_t k = 0; k < path.stations.size(); ++k) {
       if (path.stations[k] > without_stations.length * (1 + 1e-12)) {
         fail(child(by_station[k].second, "arc_length"),
-             what + " point '" + by_station[k].first + "' at arc length " + std::to_string(path.stations[k]) + " m lies outside the path (length " +
-                 std::to_string(without_stations.length) + " m)",
+             what + " point '" + by_station[k].first + "' at arc length " + std::to_string(path.stations[k]) +
+                 " m lies outside the path (length " + std::to_string(without_stations.length) + " m)",
              "give an arc length between 0 and the path length");
       }
     }
-    const DiscretisedPath discrete = path.stations.empty() ? without_stations : at(corners, [&] { return discretise(path, name, clearance); });
+    const DiscretisedPath discrete = path.stations.empty()
+                                         ? without_stations
+                                         : at(corners, [&] { return discretise(path, name, clearance); });
 
     // Ends: casing, fixed, free, or the name of an existing node at the path's end point.
     std::string ends[2] = {"free", "free"};
@@ -723,14 +861,18 @@ void Loader::build_tubes() {
       check_keys(e, what + " ends", {"inlet", "outlet"});
       const char* keys[2] = {"inlet", "outlet"};
       for (int k = 0; k < 2; ++k) {
-        if (!has(e, keys[k])) continue;
+        if (!has(e, keys[k]))
+          continue;
         const Located end = child(e, keys[k]);
         ends[k] = text(end, what + " " + keys[k]);
         if (ends[k] != "casing" && ends[k] != "fixed" && ends[k] != "free") {
           end_nodes[k] = node_at(end, what + " " + keys[k]);
           const Vector3 tip = k == 0 ? discrete.points.front() : discrete.points.back();
-          if ((result_.model.nodes()[*end_nodes[k]].position - tip).norm() > 1e-9 * std::max(1.0, tip.norm())) {
-            fail(end, what + " " + keys[k] + " node '" + ends[k] + "' is not at the path's " + (k == 0 ? "first" : "last") + " point",
+          if ((result_.model.nodes()[*end_nodes[k]].position - tip).norm() >
+              1e-9 * std::max(1.0, tip.norm())) {
+            fail(end,
+                 what + " " + keys[k] + " node '" + ends[k] + "' is not at the path's " +
+                     (k == 0 ? "first" : "last") + " point",
                  "make the path start/end at the node's position, or use casing, fixed or free");
           }
         }
@@ -750,55 +892,77 @@ void Loader::build_tubes() {
       }
     }
     BeamOptions beam_options;
-    if (has(value, "orientation")) beam_options.orientation = vector3(child(value, "orientation"), what + " orientation");
+    if (has(value, "orientation"))
+      beam_options.orientation = vector3(child(value, "orientation"), what + " orientation");
     read_beam_theory(value, what, beam_options.theory, beam_options.rotary_inertia);
     // Automatic orientation: the normal of the path's plane when it is planar, else global z
     // (or y for an element along z).
     Vector3 plane_normal = Vector3::Zero();
     for (std::size_t i = 0; i + 2 < path.corners.size() && plane_normal.isZero(); ++i) {
-      const Vector3 n = (path.corners[i + 1] - path.corners[i]).cross(path.corners[i + 2] - path.corners[i + 1]);
-      if (n.norm() > 1e-12 * (path.corners[i + 1] - path.corners[i]).squaredNorm()) plane_normal = n.normalized();
+      const Vector3 n =
+          (path.corners[i + 1] - path.corners[i]).cross(path.corners[i + 2] - path.corners[i + 1]);
+      if (n.norm() > 1e-12 * (path.corners[i + 1] - path.corners[i]).squaredNorm())
+        plane_normal = n.normalized();
     }
-    const double fraction = has(value, "flow_fraction") ? positive(child(value, "flow_fraction"), what + " flow_fraction", true) : 1.0;
+    const double fraction = has(value, "flow_fraction")
+                                ? positive(child(value, "flow_fraction"), what + " flow_fraction", true)
+                                : 1.0;
     for (std::size_t i = 0; i + 1 < path_nodes.size(); ++i) {
       const Vector3 axis = (discrete.points[i + 1] - discrete.points[i]).normalized();
       Vector3 orientation = beam_options.orientation;
       if (orientation.isZero()) {
         const bool plane_usable = !plane_normal.isZero() && std::abs(plane_normal.dot(axis)) < 0.9;
-        orientation = plane_usable ? plane_normal : (std::abs(axis.z()) > 0.9 ? Vector3::UnitY() : Vector3::UnitZ());
+        orientation =
+            plane_usable ? plane_normal : (std::abs(axis.z()) > 0.9 ? Vector3::UnitY() : Vector3::UnitZ());
       }
-      Beam beam{name + "[" + std::to_string(i) + "]", {path_nodes[i], path_nodes[i + 1]}, section, material, orientation, beam_options.theory, beam_options.rotary_inertia};
-      at(has(value, "orientation") ? child(value, "orientation") : key, [&] { return result_.model.add_tube(beam, fluid, fraction); });
+      Beam beam{name + "[" + std::to_string(i) + "]",
+                {path_nodes[i], path_nodes[i + 1]},
+                section,
+                material,
+                orientation,
+                beam_options.theory,
+                beam_options.rotary_inertia};
+      at(has(value, "orientation") ? child(value, "orientation") : key,
+         [&] { return result_.model.add_tube(beam, fluid, fraction); });
     }
     for (int k = 0; k < 2; ++k) {
       const std::size_t node = k == 0 ? path_nodes.front() : path_nodes.back();
-      if (ends[k] == "casing") result_.model.attach_to_casing(node);
-      if (ends[k] == "fixed") result_.model.fix(node);
+      if (ends[k] == "casing")
+        result_.model.attach_to_casing(node);
+      if (ends[k] == "fixed")
+        result_.model.fix(node);
     }
     // Named points.
-    for (std::size_t s = 0; s < by_station.size(); ++s) result_.named_points[name + "." + by_station[s].first] = path_nodes[discrete.station_point[s]];
+    for (std::size_t s = 0; s < by_station.size(); ++s)
+      result_.named_points[name + "." + by_station[s].first] = path_nodes[discrete.station_point[s]];
     for (const auto& [point_name, point] : by_corner) {
       const Located corner = child(point, "corner");
       const double index = number(corner, what + " point '" + point_name + "' corner");
       if (index != std::floor(index) || index < 1 || index > static_cast<double>(inner)) {
-        fail(corner, what + " point '" + point_name + "': corner " + corner.node.Scalar() + " does not exist", "give an inner corner's number from 1 to " + std::to_string(inner));
+        fail(corner, what + " point '" + point_name + "': corner " + corner.node.Scalar() + " does not exist",
+             "give an inner corner's number from 1 to " + std::to_string(inner));
       }
-      result_.named_points[name + "." + point_name] = path_nodes[discrete.corner_point[static_cast<std::size_t>(index) - 1]];
+      result_.named_points[name + "." + point_name] =
+          path_nodes[discrete.corner_point[static_cast<std::size_t>(index) - 1]];
     }
     for (const auto& [point_name, point] : by_position) {
       const Vector3 target = vector3(child(point, "at"), what + " point '" + point_name + "' at");
       std::size_t best = 0;
       for (std::size_t i = 1; i < discrete.points.size(); ++i)
-        if ((discrete.points[i] - target).norm() < (discrete.points[best] - target).norm()) best = i;
+        if ((discrete.points[i] - target).norm() < (discrete.points[best] - target).norm())
+          best = i;
       const double miss = (discrete.points[best] - target).norm();
       if (miss > path.max_element_length) {
-        fail(child(point, "at"), what + " point '" + point_name + "' is " + detail::format_number(miss) + " m away from the tube", "give a point on the tube's centre line, or use arc_length");
+        fail(child(point, "at"),
+             what + " point '" + point_name + "' is " + detail::format_number(miss) + " m away from the tube",
+             "give a point on the tube's centre line, or use arc_length");
       }
       // Snapping moves the point; say so when it moves by more than round-off, since a sensor or
       // an actuator placed there then acts elsewhere than the file says.
       if (miss > 1e-9 * std::max(1.0, target.norm())) {
         warn(child(point, "at"), what + " point '" + point_name + "' snapped " + detail::format_number(miss) +
-                                     " m to node '" + name + "." + std::to_string(best) + "'; use arc_length to place a node exactly there");
+                                     " m to node '" + name + "." + std::to_string(best) +
+                                     "'; use arc_length to place a node exactly there");
       }
       result_.named_points[name + "." + point_name] = path_nodes[best];
     }
@@ -807,13 +971,18 @@ void Loader::build_tubes() {
 
 std::size_t Loader::node_at(const Located& value, const std::string& what) {
   const std::string name = text(value, what);
-  if (const auto it = result_.named_points.find(name); it != result_.named_points.end()) return it->second;
-  if (const auto it = nodes_.find(name); it != nodes_.end()) return it->second;
+  if (const auto it = result_.named_points.find(name); it != result_.named_points.end())
+    return it->second;
+  if (const auto it = nodes_.find(name); it != nodes_.end())
+    return it->second;
   std::vector<std::string> names;
-  for (const auto& entry : nodes_) names.push_back(entry.first);
-  for (const auto& entry : result_.named_points) names.push_back(entry.first);
+  for (const auto& entry : nodes_)
+    names.push_back(entry.first);
+  for (const auto& entry : result_.named_points)
+    names.push_back(entry.first);
   const std::string guess = suggestion(name, names);
-  fail(value, what + ": '" + name + "' is neither a node nor a named tube point", guess.empty() ? "define the node or the tube point first" : "did you mean '" + guess + "'?");
+  fail(value, what + ": '" + name + "' is neither a node nor a named tube point",
+       guess.empty() ? "define the node or the tube point first" : "did you mean '" + guess + "'?");
 }
 
 // "casing", a node or tube point name, or {point: NAME, offset: [x, y, z]}.
@@ -821,13 +990,16 @@ Attachment Loader::attachment(const Located& value, const std::string& what) {
   Attachment out;
   if (value.node.IsMap()) {
     check_keys(value, what, {"point", "offset"}, {"point"});
-    if (has(value, "offset")) out.offset = vector3(child(value, "offset"), what + " offset");
+    if (has(value, "offset"))
+      out.offset = vector3(child(value, "offset"), what + " offset");
     const Located point = child(value, "point");
-    if (text(point, what) == "casing") return out;  // a casing point at the global position 'offset'
+    if (text(point, what) == "casing")
+      return out;  // a casing point at the global position 'offset'
     out.node = node_at(point, what);
     return out;
   }
-  if (value.node.IsScalar() && value.node.Scalar() == "casing") return out;  // the casing at the origin
+  if (value.node.IsScalar() && value.node.Scalar() == "casing")
+    return out;  // the casing at the origin
   out.node = node_at(value, what);
   return out;
 }
@@ -842,39 +1014,53 @@ void Loader::build_rigid_bodies() {
     RigidBody body;
     body.name = name;
     body.node = node_at(child(value, "node"), what + " node");
-    if (has(value, "center_of_mass")) body.center_of_mass = vector3(child(value, "center_of_mass"), what + " center_of_mass");
+    if (has(value, "center_of_mass"))
+      body.center_of_mass = vector3(child(value, "center_of_mass"), what + " center_of_mass");
     const int ways = int(has(value, "mass")) + int(has(value, "box")) + int(has(value, "cylinder"));
-    if (has(value, "inertia") && !has(value, "mass")) fail(child(value, "inertia"), what + ": 'inertia' goes with 'mass'; a box or cylinder has its own", "remove 'inertia', or give 'mass' and 'inertia' instead of the shape");
-    if (ways != 1) fail(value, what + " needs exactly one of 'mass' (with 'inertia'), 'box' or 'cylinder'", "give the mass and inertia, or a box or cylinder with a density");
+    if (has(value, "inertia") && !has(value, "mass"))
+      fail(child(value, "inertia"), what + ": 'inertia' goes with 'mass'; a box or cylinder has its own",
+           "remove 'inertia', or give 'mass' and 'inertia' instead of the shape");
+    if (ways != 1)
+      fail(value, what + " needs exactly one of 'mass' (with 'inertia'), 'box' or 'cylinder'",
+           "give the mass and inertia, or a box or cylinder with a density");
     if (has(value, "mass")) {
       body.mass = positive(child(value, "mass"), what + " mass", true);
       if (has(value, "inertia")) {
         const Located inertia = child(value, "inertia");
         require_sequence(inertia, what + " inertia");
         if (inertia.node.size() == 3 && inertia.node[0].IsScalar()) {
-          for (int i = 0; i < 3; ++i) body.inertia(i, i) = number({inertia.node[i], value.file}, what + " inertia");
+          for (int i = 0; i < 3; ++i)
+            body.inertia(i, i) = number({inertia.node[i], value.file}, what + " inertia");
         } else if (inertia.node.size() == 3) {
-          for (int i = 0; i < 3; ++i) body.inertia.row(i) = vector3({inertia.node[i], value.file}, what + " inertia row").transpose();
+          for (int i = 0; i < 3; ++i)
+            body.inertia.row(i) = vector3({inertia.node[i], value.file}, what + " inertia row").transpose();
         } else {
-          fail(inertia, what + " inertia must be [Ixx, Iyy, Izz] or a 3x3 matrix", "give the inertia about the centre of mass in kg m^2");
+          fail(inertia, what + " inertia must be [Ixx, Iyy, Izz] or a 3x3 matrix",
+               "give the inertia about the centre of mass in kg m^2");
         }
       }
     } else if (has(value, "box")) {
       const Located box = child(value, "box");
       check_keys(box, what + " box", {"size", "density"}, {"size", "density"});
       const Vector3 size = vector3(child(box, "size"), what + " box size");
-      if ((size.array() <= 0).any()) fail(child(box, "size"), what + " box sizes must be positive", "give the three edge lengths in metres");
+      if ((size.array() <= 0).any())
+        fail(child(box, "size"), what + " box sizes must be positive",
+             "give the three edge lengths in metres");
       body.mass = positive(child(box, "density"), what + " box density") * size.prod();
       // Solid box: I_xx = m (b^2 + c^2) / 12, ...
       body.inertia.diagonal() << body.mass * (size.y() * size.y() + size.z() * size.z()) / 12,
-          body.mass * (size.x() * size.x() + size.z() * size.z()) / 12, body.mass * (size.x() * size.x() + size.y() * size.y()) / 12;
+          body.mass * (size.x() * size.x() + size.z() * size.z()) / 12,
+          body.mass * (size.x() * size.x() + size.y() * size.y()) / 12;
     } else {
       const Located cylinder = child(value, "cylinder");
-      check_keys(cylinder, what + " cylinder", {"radius", "length", "axis", "density"}, {"radius", "length", "density"});
+      check_keys(cylinder, what + " cylinder", {"radius", "length", "axis", "density"},
+                 {"radius", "length", "density"});
       const double r = positive(child(cylinder, "radius"), what + " cylinder radius");
       const double l = positive(child(cylinder, "length"), what + " cylinder length");
-      Vector3 axis = has(cylinder, "axis") ? vector3(child(cylinder, "axis"), what + " cylinder axis") : Vector3::UnitZ();
-      if (axis.norm() == 0) fail(child(cylinder, "axis"), what + " cylinder axis is zero", "give a direction");
+      Vector3 axis = has(cylinder, "axis") ? vector3(child(cylinder, "axis"), what + " cylinder axis")
+                                           : Vector3::UnitZ();
+      if (axis.norm() == 0)
+        fail(child(cylinder, "axis"), what + " cylinder axis is zero", "give a direction");
       axis.normalize();
       body.mass = positive(child(cylinder, "density"), what + " cylinder density") * M_PI * r * r * l;
       // Solid cylinder: I_axis = m r^2 / 2, I_transverse = m (3 r^2 + l^2) / 12.
@@ -893,34 +1079,44 @@ void Loader::build_bushings() {
     const std::string what = "bushing '" + name + "'";
     check_keys(value, what, {"nodes", "stiffness", "damping", "frame", "location"}, {"nodes", "stiffness"});
     const Located nodes = child(value, "nodes");
-    if (!nodes.node.IsSequence() || nodes.node.size() != 2) fail(nodes, what + " nodes must be a list of two node or point names", "write nodes: [a, b]");
+    if (!nodes.node.IsSequence() || nodes.node.size() != 2)
+      fail(nodes, what + " nodes must be a list of two node or point names", "write nodes: [a, b]");
     Bushing bushing;
     bushing.name = name;
-    bushing.nodes = {node_at({nodes.node[0], value.file}, what + " node"), node_at({nodes.node[1], value.file}, what + " node")};
+    bushing.nodes = {node_at({nodes.node[0], value.file}, what + " node"),
+                     node_at({nodes.node[1], value.file}, what + " node")};
     auto matrix6 = [&](const Located& m, const std::string& label) {
       Matrix6 out = Matrix6::Zero();
       require_sequence(m, what + " " + label);
       if (m.node.size() == 6 && m.node[0].IsScalar()) {
-        for (int i = 0; i < 6; ++i) out(i, i) = positive({m.node[i], value.file}, what + " " + label, true);
+        for (int i = 0; i < 6; ++i)
+          out(i, i) = positive({m.node[i], value.file}, what + " " + label, true);
       } else if (m.node.size() == 6) {
         for (int i = 0; i < 6; ++i) {
           const Located row{m.node[i], value.file};
-          if (!row.node.IsSequence() || row.node.size() != 6) fail(row, what + " " + label + " row must have six numbers", "give a 6x6 matrix as six rows");
-          for (int j = 0; j < 6; ++j) out(i, j) = number({row.node[j], value.file}, what + " " + label);
+          if (!row.node.IsSequence() || row.node.size() != 6)
+            fail(row, what + " " + label + " row must have six numbers", "give a 6x6 matrix as six rows");
+          for (int j = 0; j < 6; ++j)
+            out(i, j) = number({row.node[j], value.file}, what + " " + label);
         }
       } else {
-        fail(m, what + " " + label + " must be six diagonal values or a 6x6 matrix", "give [kx, ky, kz, krx, kry, krz] in N/m and N m/rad");
+        fail(m, what + " " + label + " must be six diagonal values or a 6x6 matrix",
+             "give [kx, ky, kz, krx, kry, krz] in N/m and N m/rad");
       }
       return out;
     };
     bushing.stiffness = matrix6(child(value, "stiffness"), "stiffness");
-    if (has(value, "damping")) bushing.damping = matrix6(child(value, "damping"), "damping");
+    if (has(value, "damping"))
+      bushing.damping = matrix6(child(value, "damping"), "damping");
     if (has(value, "frame")) {
       const Located frame = child(value, "frame");
-      if (!frame.node.IsSequence() || frame.node.size() != 3) fail(frame, what + " frame must be three axis vectors", "give [[x axis], [y axis], [z axis]]");
-      for (int i = 0; i < 3; ++i) bushing.frame.col(i) = vector3({frame.node[i], value.file}, what + " frame axis");
+      if (!frame.node.IsSequence() || frame.node.size() != 3)
+        fail(frame, what + " frame must be three axis vectors", "give [[x axis], [y axis], [z axis]]");
+      for (int i = 0; i < 3; ++i)
+        bushing.frame.col(i) = vector3({frame.node[i], value.file}, what + " frame axis");
     }
-    if (has(value, "location")) bushing.location = vector3(child(value, "location"), what + " location");
+    if (has(value, "location"))
+      bushing.location = vector3(child(value, "location"), what + " location");
     at(key, [&] { return result_.model.add_bushing(bushing); });
   }
 }
@@ -932,7 +1128,8 @@ void Loader::build_rigid_links() {
     const std::string name = key.node.Scalar();
     const std::string what = "rigid link '" + name + "'";
     check_keys(value, what, {"master", "slave"}, {"master", "slave"});
-    const RigidLink link{name, node_at(child(value, "master"), what + " master"), node_at(child(value, "slave"), what + " slave")};
+    const RigidLink link{name, node_at(child(value, "master"), what + " master"),
+                         node_at(child(value, "slave"), what + " slave")};
     at(key, [&] { return result_.model.add_rigid_link(link); });
   }
 }
@@ -948,7 +1145,9 @@ void Loader::build_supports() {
       continue;
     }
     require_sequence(value, "support of '" + key.node.Scalar() + "'");
-    if (value.node.size() == 0) fail(value, "the support of '" + key.node.Scalar() + "' lists no direction", "list the fixed directions (ux, uy, uz, rx, ry, rz) or write 'all'");
+    if (value.node.size() == 0)
+      fail(value, "the support of '" + key.node.Scalar() + "' lists no direction",
+           "list the fixed directions (ux, uy, uz, rx, ry, rz) or write 'all'");
     std::vector<Direction> fixed;
     for (const auto& d : value.node) {
       const Located item{d, value.file};
@@ -956,7 +1155,8 @@ void Loader::build_supports() {
       const auto it = std::find(directions.begin(), directions.end(), name);
       if (it == directions.end()) {
         const std::string guess = suggestion(name, directions);
-        fail(item, "unknown direction '" + name + "'", guess.empty() ? "use ux, uy, uz, rx, ry, rz or 'all'" : "did you mean '" + guess + "'?");
+        fail(item, "unknown direction '" + name + "'",
+             guess.empty() ? "use ux, uy, uz, rx, ry, rz or 'all'" : "did you mean '" + guess + "'?");
       }
       fixed.push_back(static_cast<Direction>(it - directions.begin()));
     }
@@ -966,14 +1166,17 @@ void Loader::build_supports() {
 
 void Loader::build_casing() {
   for (const Located& doc : documents_) {
-    if (!has(doc, "casing")) continue;
+    if (!has(doc, "casing"))
+      continue;
     const Located casing = child(doc, "casing");
     check_keys(casing, "casing", {"reference_point", "attach"});
-    if (has(casing, "reference_point")) result_.model.set_casing_reference(vector3(child(casing, "reference_point"), "casing reference_point"));
+    if (has(casing, "reference_point"))
+      result_.model.set_casing_reference(vector3(child(casing, "reference_point"), "casing reference_point"));
     if (has(casing, "attach")) {
       const Located attach = child(casing, "attach");
       require_sequence(attach, "casing attach");
-      for (const auto& item : attach.node) result_.model.attach_to_casing(node_at({item, doc.file}, "casing attach"));
+      for (const auto& item : attach.node)
+        result_.model.attach_to_casing(node_at({item, doc.file}, "casing attach"));
     }
   }
 }
@@ -986,8 +1189,11 @@ void Loader::build_transducers() {
     const std::string what = "actuator '" + name + "'";
     check_keys(value, what, {"between", "direction"}, {"between", "direction"});
     const Located between = child(value, "between");
-    if (!between.node.IsSequence() || between.node.size() != 2) fail(between, what + " between must be two points", "write between: [tube.point, casing]");
-    const Actuator actuator{name, attachment({between.node[0], value.file}, what), attachment({between.node[1], value.file}, what), vector3(child(value, "direction"), what + " direction")};
+    if (!between.node.IsSequence() || between.node.size() != 2)
+      fail(between, what + " between must be two points", "write between: [tube.point, casing]");
+    const Actuator actuator{name, attachment({between.node[0], value.file}, what),
+                            attachment({between.node[1], value.file}, what),
+                            vector3(child(value, "direction"), what + " direction")};
     at(key, [&] { return result_.model.add_actuator(actuator); });
   }
   for (const auto& entry : entries("sensors")) {
@@ -999,10 +1205,13 @@ void Loader::build_transducers() {
     Sensor sensor;
     sensor.name = name;
     sensor.direction = vector3(child(value, "direction"), what + " direction");
-    if (has(value, "relative") == has(value, "acceleration")) fail(value, what + " needs exactly one of 'relative' and 'acceleration'", "give relative: [point, reference] or acceleration: point");
+    if (has(value, "relative") == has(value, "acceleration"))
+      fail(value, what + " needs exactly one of 'relative' and 'acceleration'",
+           "give relative: [point, reference] or acceleration: point");
     if (has(value, "relative")) {
       const Located relative = child(value, "relative");
-      if (!relative.node.IsSequence() || relative.node.size() != 2) fail(relative, what + " relative must be two points", "write relative: [tube.point, casing]");
+      if (!relative.node.IsSequence() || relative.node.size() != 2)
+        fail(relative, what + " relative must be two points", "write relative: [tube.point, casing]");
       sensor.point = attachment({relative.node[0], value.file}, what);
       sensor.reference = attachment({relative.node[1], value.file}, what);
     } else {
@@ -1019,9 +1228,13 @@ void Loader::build_transducers() {
       require_map(value, std::string(kind) + " '" + name + "'");
       Combination combination{name, {}};
       for (const auto& term : value.node) {
-        combination.terms.push_back({term.first.Scalar(), number({term.second, value.file}, "weight of '" + term.first.Scalar() + "'")});
+        combination.terms.push_back({term.first.Scalar(), number({term.second, value.file},
+                                                                 "weight of '" + term.first.Scalar() + "'")});
       }
-      at(key, [&] { return std::string(kind) == "inputs" ? result_.model.add_input(combination) : result_.model.add_output(combination); });
+      at(key, [&] {
+        return std::string(kind) == "inputs" ? result_.model.add_input(combination)
+                                             : result_.model.add_output(combination);
+      });
     }
   }
 }
@@ -1035,43 +1248,53 @@ void Loader::build_damping_and_operating_point() {
         const Located r = child(damping, "rayleigh");
         check_keys(r, "damping rayleigh", {"alpha", "beta"});
         at(r, [&] {
-          result_.model.set_rayleigh_damping(has(r, "alpha") ? positive(child(r, "alpha"), "rayleigh alpha", true) : 0.0,
-                                             has(r, "beta") ? positive(child(r, "beta"), "rayleigh beta", true) : 0.0);
+          result_.model.set_rayleigh_damping(
+              has(r, "alpha") ? positive(child(r, "alpha"), "rayleigh alpha", true) : 0.0,
+              has(r, "beta") ? positive(child(r, "beta"), "rayleigh beta", true) : 0.0);
           return 0;
         });
       }
       if (has(damping, "modal")) {
         const Located m = child(damping, "modal");
         check_keys(m, "damping modal", {"Q", "zeta"});
-        if (has(m, "Q") == has(m, "zeta")) fail(m, "modal damping needs exactly one of Q and zeta", "give Q (e.g. 1000) or zeta (e.g. 5e-4)");
-        if (has(m, "Q")) result_.modal_damping.quality_factor = positive(child(m, "Q"), "modal Q");
-        if (has(m, "zeta")) result_.modal_damping.damping_ratio = positive(child(m, "zeta"), "modal zeta");
+        if (has(m, "Q") == has(m, "zeta"))
+          fail(m, "modal damping needs exactly one of Q and zeta", "give Q (e.g. 1000) or zeta (e.g. 5e-4)");
+        if (has(m, "Q"))
+          result_.modal_damping.quality_factor = positive(child(m, "Q"), "modal Q");
+        if (has(m, "zeta"))
+          result_.modal_damping.damping_ratio = positive(child(m, "zeta"), "modal zeta");
       }
     }
     if (has(doc, "operating_point")) {
       const Located op = child(doc, "operating_point");
       check_keys(op, "operating_point", {"mass_flow", "pressure"});
-      if (has(op, "mass_flow")) result_.operating_point.mass_flow = number(child(op, "mass_flow"), "operating_point mass_flow");
-      if (has(op, "pressure")) result_.operating_point.pressure = number(child(op, "pressure"), "operating_point pressure");
+      if (has(op, "mass_flow"))
+        result_.operating_point.mass_flow = number(child(op, "mass_flow"), "operating_point mass_flow");
+      if (has(op, "pressure"))
+        result_.operating_point.pressure = number(child(op, "pressure"), "operating_point pressure");
     }
   }
   // Without an explicit pressure the operating point takes the fluids' (all must agree).
   bool explicit_pressure = false;
-  for (const Located& doc : documents_) explicit_pressure = explicit_pressure || (has(doc, "operating_point") && has(child(doc, "operating_point"), "pressure"));
+  for (const Located& doc : documents_)
+    explicit_pressure =
+        explicit_pressure || (has(doc, "operating_point") && has(child(doc, "operating_point"), "pressure"));
   if (!explicit_pressure && !result_.model.fluids().empty()) {
     const auto& fluids = result_.model.fluids();
     for (const Fluid& fluid : fluids) {
       if (fluid.pressure != fluids.front().pressure) {
-        throw ModelFileError(result_.location_of_node(""), "fluids '" + fluids.front().name + "' and '" + fluid.name +
-                                                                "' have different pressures and the operating point gives none",
-                             "give operating_point: {pressure: ...}; the pressure matrix Np is per pascal of one uniform pressure");
+        throw ModelFileError(result_.location_of_node(""),
+                             "fluids '" + fluids.front().name + "' and '" + fluid.name +
+                                 "' have different pressures and the operating point gives none",
+                             "give operating_point: {pressure: ...}; the pressure matrix Np is per pascal of "
+                             "one uniform pressure");
       }
     }
     result_.operating_point.pressure = fluids.front().pressure;
   }
   if (result_.modal_damping.quality_factor && result_.modal_damping.damping_ratio) {
-    throw ModelFileError(result_.location_of_node(""), "modal damping gives both Q and zeta (in different files)",
-                         "keep one of them");
+    throw ModelFileError(result_.location_of_node(""),
+                         "modal damping gives both Q and zeta (in different files)", "keep one of them");
   }
 }
 
@@ -1102,8 +1325,11 @@ ModelFile Loader::load(const std::string& text, const std::string& file) {
 
 ModelFile parse_model_text(const std::string& text, const std::string& name, const LoadOptions& options) {
   if (text.size() > options.max_file_size) {
-    throw ModelFileError({name, 1, 1}, "the model text is " + std::to_string(text.size()) + " bytes, more than the limit of " + std::to_string(options.max_file_size),
-                         "a model file describes geometry, not meshes: use tube paths with max_element_length");
+    throw ModelFileError(
+        {name, 1, 1},
+        "the model text is " + std::to_string(text.size()) + " bytes, more than the limit of " +
+            std::to_string(options.max_file_size),
+        "a model file describes geometry, not meshes: use tube paths with max_element_length");
   }
   Loader loader(options);
   return loader.load(text, name);

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "cmfm/error.hpp"
 #include "../format.hpp"
+#include "cmfm/error.hpp"
 
 namespace cmfm {
 
@@ -15,13 +15,14 @@ struct Piece {
   bool arc = false;
   double begin = 0, end = 0;
   Vector3 start = Vector3::Zero(), direction = Vector3::Zero();  // straight: start, unit direction
-  Vector3 centre = Vector3::Zero(), from = Vector3::Zero();       // arc: centre, centre->start
-  Vector3 binormal = Vector3::Zero();                              // arc: rotation axis
+  Vector3 centre = Vector3::Zero(), from = Vector3::Zero();      // arc: centre, centre->start
+  Vector3 binormal = Vector3::Zero();                            // arc: rotation axis
   double radius = 0, angle = 0;
-  int elements = 1;                  // elements for the whole piece
+  int elements = 1;  // elements for the whole piece
 
   Vector3 at(double s) const {
-    if (!arc) return start + (s - begin) * direction;
+    if (!arc)
+      return start + (s - begin) * direction;
     const double phi = (s - begin) / radius;
     return centre + std::cos(phi) * from + std::sin(phi) * binormal.cross(from);
   }
@@ -48,7 +49,9 @@ double segment_distance(const Vector3& p0, const Vector3& p1, const Vector3& q0,
 int element_count(double length, double max_length, const std::string& who) {
   const double count = std::ceil(length / max_length - 1e-9);
   if (!(count <= 2e6)) {
-    throw InputError(who, "would need " + detail::format_number(count) + " elements of at most " + detail::format_number(max_length) + " m (limit 2e6)",
+    throw InputError(who,
+                     "would need " + detail::format_number(count) + " elements of at most " +
+                         detail::format_number(max_length) + " m (limit 2e6)",
                      "choose a larger max_element_length");
   }
   return std::max(1, static_cast<int>(count));
@@ -59,21 +62,26 @@ int element_count(double length, double max_length, const std::string& who) {
 DiscretisedPath discretise(const TubePath& path, const std::string& name, double clearance) {
   const std::string who = "tube path '" + name + "'";
   const auto& c = path.corners;
-  if (c.size() < 2) throw InputError(who, "has fewer than two points", "give the path as a list of at least two points");
+  if (c.size() < 2)
+    throw InputError(who, "has fewer than two points", "give the path as a list of at least two points");
   if (path.bend_radii.size() != c.size() - 2) {
-    throw InputError(who, "has " + std::to_string(path.bend_radii.size()) + " bend radii for " +
-                              std::to_string(c.size() - 2) + " corners",
+    throw InputError(who,
+                     "has " + std::to_string(path.bend_radii.size()) + " bend radii for " +
+                         std::to_string(c.size() - 2) + " corners",
                      "give one bend radius per inner corner, or a single radius for all");
   }
   if (!(path.max_element_length > 0) || !std::isfinite(path.max_element_length)) {
     throw InputError(who, "maximum element length must be positive", "give max_element_length in metres");
   }
-  if (path.elements_per_bend < 1) throw InputError(who, "needs at least one element per bend", "set elements_per_bend >= 1");
+  if (path.elements_per_bend < 1)
+    throw InputError(who, "needs at least one element per bend", "set elements_per_bend >= 1");
   for (std::size_t i = 0; i + 1 < c.size(); ++i) {
-    if (!c[i].allFinite() || !c[i + 1].allFinite()) throw InputError(who, "has a non-finite point", "give finite coordinates");
+    if (!c[i].allFinite() || !c[i + 1].allFinite())
+      throw InputError(who, "has a non-finite point", "give finite coordinates");
     if ((c[i + 1] - c[i]).norm() == 0.0) {
-      throw InputError(who, "segment " + std::to_string(i + 1) + " (points " + std::to_string(i + 1) + " and " +
-                                std::to_string(i + 2) + ") has zero length",
+      throw InputError(who,
+                       "segment " + std::to_string(i + 1) + " (points " + std::to_string(i + 1) + " and " +
+                           std::to_string(i + 2) + ") has zero length",
                        "remove the repeated point");
     }
   }
@@ -86,11 +94,13 @@ DiscretisedPath discretise(const TubePath& path, const std::string& name, double
     turn[k] = std::acos(std::clamp(in.dot(out), -1.0, 1.0));
     const double radius = path.bend_radii[k];
     if (!(radius >= 0) || !std::isfinite(radius)) {
-      throw InputError(who, "bend radius at corner " + std::to_string(k + 1) + " is " + detail::format_number(radius),
-                       "give a bend radius of zero (sharp kink) or more");
+      throw InputError(
+          who, "bend radius at corner " + std::to_string(k + 1) + " is " + detail::format_number(radius),
+          "give a bend radius of zero (sharp kink) or more");
     }
     if (turn[k] > M_PI - 1e-9) {
-      throw InputError(who, "turns back on itself at corner " + std::to_string(k + 1) + " (a 180 degree U-turn)",
+      throw InputError(who,
+                       "turns back on itself at corner " + std::to_string(k + 1) + " (a 180 degree U-turn)",
                        "add a corner point so that the U-turn is made of two bends");
     }
     setback[k] = radius * std::tan(turn[k] / 2);
@@ -99,8 +109,10 @@ DiscretisedPath discretise(const TubePath& path, const std::string& name, double
     const double length = (c[i + 1] - c[i]).norm();
     const double used = (i >= 1 ? setback[i - 1] : 0.0) + (i < corners ? setback[i] : 0.0);
     if (used > length * (1 + 1e-12)) {
-      throw InputError(who, "the bend radii at the ends of segment " + std::to_string(i + 1) + " need " + detail::format_number(used) +
-                                " m of it, but it is only " + detail::format_number(length) + " m long",
+      throw InputError(who,
+                       "the bend radii at the ends of segment " + std::to_string(i + 1) + " need " +
+                           detail::format_number(used) + " m of it, but it is only " +
+                           detail::format_number(length) + " m long",
                        "make the bend radius smaller or the segment longer");
     }
   }
@@ -108,8 +120,10 @@ DiscretisedPath discretise(const TubePath& path, const std::string& name, double
   for (std::size_t i = 0; i + 1 < c.size(); ++i) {
     for (std::size_t j = i + 2; j + 1 < c.size(); ++j) {
       if (segment_distance(c[i], c[i + 1], c[j], c[j + 1]) < clearance) {
-        throw InputError(who, "segments " + std::to_string(i + 1) + " and " + std::to_string(j + 1) +
-                                  " come closer than " + detail::format_number(clearance) + " m: the path intersects itself",
+        throw InputError(who,
+                         "segments " + std::to_string(i + 1) + " and " + std::to_string(j + 1) +
+                             " come closer than " + detail::format_number(clearance) +
+                             " m: the path intersects itself",
                          "move the points so that the tube does not cross itself");
       }
     }
@@ -145,7 +159,8 @@ DiscretisedPath discretise(const TubePath& path, const std::string& name, double
       arc.centre = position + arc.radius * (out - direction.dot(out) * direction).normalized();
       arc.from = position - arc.centre;
       arc.binormal = direction.cross(out).normalized();
-      arc.elements = std::max(path.elements_per_bend, element_count(arc.end - arc.begin, path.max_element_length, who));
+      arc.elements =
+          std::max(path.elements_per_bend, element_count(arc.end - arc.begin, path.max_element_length, who));
       pieces.push_back(arc);
       s = arc.end;
       position = arc.at(arc.end);
@@ -156,8 +171,9 @@ DiscretisedPath discretise(const TubePath& path, const std::string& name, double
   out.length = s;
   for (double station : path.stations) {
     if (!(station >= 0 && station <= out.length * (1 + 1e-12))) {
-      throw InputError(who, "a point at arc length " + detail::format_number(station) + " m lies outside the path (length " +
-                                detail::format_number(out.length) + " m)",
+      throw InputError(who,
+                       "a point at arc length " + detail::format_number(station) +
+                           " m lies outside the path (length " + detail::format_number(out.length) + " m)",
                        "give an arc length between 0 and the path length");
     }
   }
@@ -166,14 +182,17 @@ DiscretisedPath discretise(const TubePath& path, const std::string& name, double
   out.arc_length.push_back(0.0);
   std::vector<double> bend_middles;
   for (const Piece& piece : pieces)
-    if (piece.arc) bend_middles.push_back(0.5 * (piece.begin + piece.end));
+    if (piece.arc)
+      bend_middles.push_back(0.5 * (piece.begin + piece.end));
   for (const Piece& piece : pieces) {
     std::vector<double> cuts{piece.begin, piece.end};
     for (double station : path.stations)
-      if (station > piece.begin && station < piece.end) cuts.push_back(station);
+      if (station > piece.begin && station < piece.end)
+        cuts.push_back(station);
     std::sort(cuts.begin(), cuts.end());
-    cuts.erase(std::unique(cuts.begin(), cuts.end(), [&](double a, double b) { return b - a < 1e-12 * out.length; }),
-               cuts.end());
+    cuts.erase(
+        std::unique(cuts.begin(), cuts.end(), [&](double a, double b) { return b - a < 1e-12 * out.length; }),
+        cuts.end());
     for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
       const double share = (cuts[k + 1] - cuts[k]) / (piece.end - piece.begin);
       const int elements = std::max(1, static_cast<int>(std::ceil(piece.elements * share - 1e-9)));
@@ -185,10 +204,13 @@ DiscretisedPath discretise(const TubePath& path, const std::string& name, double
     }
   }
   auto nearest = [&](double target) {
-    const auto it = std::lower_bound(out.arc_length.begin(), out.arc_length.end(), target - 1e-12 * out.length);
+    const auto it =
+        std::lower_bound(out.arc_length.begin(), out.arc_length.end(), target - 1e-12 * out.length);
     std::size_t index = static_cast<std::size_t>(it - out.arc_length.begin());
-    if (index >= out.arc_length.size()) index = out.arc_length.size() - 1;
-    if (index > 0 && std::abs(out.arc_length[index - 1] - target) < std::abs(out.arc_length[index] - target)) --index;
+    if (index >= out.arc_length.size())
+      index = out.arc_length.size() - 1;
+    if (index > 0 && std::abs(out.arc_length[index - 1] - target) < std::abs(out.arc_length[index] - target))
+      --index;
     return index;
   };
   // Corner points: the middle of each bend, or the kink itself.
@@ -196,11 +218,13 @@ DiscretisedPath discretise(const TubePath& path, const std::string& name, double
   double corner_s = 0;
   for (std::size_t k = 0; k < corners; ++k) {
     corner_s += (c[k + 1] - c[k]).norm() - (k > 0 ? setback[k - 1] : 0.0) - setback[k];
-    if (k > 0 && path.bend_radii[k - 1] > 0 && turn[k - 1] > 1e-12) corner_s += path.bend_radii[k - 1] * turn[k - 1];
+    if (k > 0 && path.bend_radii[k - 1] > 0 && turn[k - 1] > 1e-12)
+      corner_s += path.bend_radii[k - 1] * turn[k - 1];
     const bool rounded = path.bend_radii[k] > 0 && turn[k] > 1e-12;
     out.corner_point.push_back(nearest(rounded ? bend_middles[arc_index++] : corner_s));
   }
-  for (double station : path.stations) out.station_point.push_back(nearest(station));
+  for (double station : path.stations)
+    out.station_point.push_back(nearest(station));
   return out;
 }
 

@@ -1,7 +1,7 @@
-#include <Eigen/CholmodSupport>
-#include <Eigen/Dense>
 #include <Spectra/MatOp/SparseSymMatProd.h>
 #include <Spectra/SymGEigsShiftSolver.h>
+#include <Eigen/CholmodSupport>
+#include <Eigen/Dense>
 #include <Eigen/KLUSupport>
 #include <algorithm>
 #include <cmath>
@@ -9,9 +9,9 @@
 #include <memory>
 #include <numeric>
 
+#include "../assembly/mechanism.hpp"
 #include "cmfm/error.hpp"
 #include "cmfm/modal.hpp"
-#include "../assembly/mechanism.hpp"
 
 namespace cmfm {
 
@@ -20,7 +20,9 @@ double ModalBasis::omega(int i) const {
   return lambda >= 0 ? std::sqrt(lambda) : -std::sqrt(-lambda);
 }
 
-double ModalBasis::frequency_hz(int i) const { return omega(i) / (2.0 * M_PI); }
+double ModalBasis::frequency_hz(int i) const {
+  return omega(i) / (2.0 * M_PI);
+}
 
 using detail::format_number;
 using detail::ShiftInvertOperator;
@@ -32,32 +34,41 @@ double default_zero_eigenvalue(const System& system) {
 void check_mechanisms(const System& system) {
   ModalOptions options;
   options.count = std::min<int>(12, static_cast<int>(system.size()) - 1);
-  if (options.count >= 1) undamped_modes(system, options);
+  if (options.count >= 1)
+    undamped_modes(system, options);
 }
 
-ModalBasis undamped_modes(const System& system, const ModalOptions& options, const ProgressCallback& progress) {
+ModalBasis undamped_modes(const System& system, const ModalOptions& options,
+                          const ProgressCallback& progress) {
   const long n = static_cast<long>(system.size());
   if (options.count < 1 || options.count >= n) {
-    throw InputError("undamped modes", "asked for " + std::to_string(options.count) + " modes of a model with " +
-                                            std::to_string(n) + " free DOFs",
+    throw InputError("undamped modes",
+                     "asked for " + std::to_string(options.count) + " modes of a model with " +
+                         std::to_string(n) + " free DOFs",
                      "ask for at least 1 and fewer than the number of free DOFs");
   }
-  if (!std::isfinite(options.shift) || !std::isfinite(options.mass_flow) || !std::isfinite(options.pressure)) {
-    throw InputError("undamped modes", "the shift, mass flow or pressure is not finite", "give finite values");
+  if (!std::isfinite(options.shift) || !std::isfinite(options.mass_flow) ||
+      !std::isfinite(options.pressure)) {
+    throw InputError("undamped modes", "the shift, mass flow or pressure is not finite",
+                     "give finite values");
   }
   if (!(options.tolerance > 0) || !std::isfinite(options.tolerance)) {
-    throw InputError("undamped modes", "the tolerance must be positive and finite", "give a tolerance such as 1e-10");
+    throw InputError("undamped modes", "the tolerance must be positive and finite",
+                     "give a tolerance such as 1e-10");
   }
   if (options.max_iterations < 1) {
-    throw InputError("undamped modes", "max_iterations must be at least 1", "give the number of Lanczos restarts allowed");
+    throw InputError("undamped modes", "max_iterations must be at least 1",
+                     "give the number of Lanczos restarts allowed");
   }
-  if (options.zero_eigenvalue && !(*options.zero_eigenvalue >= 0 && std::isfinite(*options.zero_eigenvalue))) {
+  if (options.zero_eigenvalue &&
+      !(*options.zero_eigenvalue >= 0 && std::isfinite(*options.zero_eigenvalue))) {
     throw InputError("undamped modes", "the zero-eigenvalue threshold must be zero or positive and finite",
                      "leave it unset for the default");
   }
   SparseMatrix stiffness = system.stiffness.free;
   if (options.mass_flow != 0.0 || options.pressure != 0.0) {
-    const SparseMatrix flow = system.operating_stiffness(options.mass_flow, options.pressure) - system.stiffness.free;
+    const SparseMatrix flow =
+        system.operating_stiffness(options.mass_flow, options.pressure) - system.stiffness.free;
     const SparseMatrix flow_transpose = flow.transpose();
     stiffness += 0.5 * (flow + flow_transpose);
   }
@@ -66,18 +77,20 @@ ModalBasis undamped_modes(const System& system, const ModalOptions& options, con
   ShiftInvertOperator op(stiffness, mass, progress);
   Spectra::SparseSymMatProd<double> mass_op(mass);
   const long ncv = std::min<long>(n, std::max<long>(2 * options.count + 1, 20));
-  Spectra::SymGEigsShiftSolver<ShiftInvertOperator, Spectra::SparseSymMatProd<double>, Spectra::GEigsMode::ShiftInvert>
+  Spectra::SymGEigsShiftSolver<ShiftInvertOperator, Spectra::SparseSymMatProd<double>,
+                               Spectra::GEigsMode::ShiftInvert>
       solver(op, mass_op, options.count, ncv, options.shift);
   solver.init();
-  const long converged = solver.compute(Spectra::SortRule::LargestMagn, options.max_iterations, options.tolerance,
-                                        Spectra::SortRule::SmallestAlge);
+  const long converged = solver.compute(Spectra::SortRule::LargestMagn, options.max_iterations,
+                                        options.tolerance, Spectra::SortRule::SmallestAlge);
   if (solver.info() != Spectra::CompInfo::Successful) {
     throw NumericalError("undamped modes",
                          "the eigensolver did not converge: " + std::to_string(converged) + " of " +
                              std::to_string(options.count) + " modes met the tolerance " +
-                             format_number(options.tolerance, 3) + " after " + std::to_string(solver.num_iterations()) +
-                             " restarts",
-                         "raise ModalOptions::max_iterations, loosen the tolerance, or move the shift nearer the wanted modes");
+                             format_number(options.tolerance, 3) + " after " +
+                             std::to_string(solver.num_iterations()) + " restarts",
+                         "raise ModalOptions::max_iterations, loosen the tolerance, or move the shift nearer "
+                         "the wanted modes");
   }
 
   ModalBasis basis;
@@ -92,8 +105,10 @@ ModalBasis undamped_modes(const System& system, const ModalOptions& options, con
   }
 
   if (options.check_mechanisms) {
-    const double threshold = options.zero_eigenvalue ? *options.zero_eigenvalue : default_zero_eigenvalue(system);
-    detail::check_zero_energy_modes(mass, system.dofs, system.rigid_influence, basis.eigenvalues, basis.shapes, threshold);
+    const double threshold =
+        options.zero_eigenvalue ? *options.zero_eigenvalue : default_zero_eigenvalue(system);
+    detail::check_zero_energy_modes(mass, system.dofs, system.rigid_influence, basis.eigenvalues,
+                                    basis.shapes, threshold);
   }
   return basis;
 }

@@ -13,7 +13,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   cmfm::LoadOptions options;
   options.max_file_size = 1u << 20;
   try {
-    const cmfm::ModelFile file = cmfm::parse_model_text(std::string(reinterpret_cast<const char*>(data), size), "fuzz.yaml", options);
+    const cmfm::ModelFile file =
+        cmfm::parse_model_text(std::string(reinterpret_cast<const char*>(data), size), "fuzz.yaml", options);
     (void)file;
   } catch (const cmfm::Error&) {
     // A clear rejection is the expected outcome for malformed input.
