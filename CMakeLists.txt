@@ -48,7 +48,12 @@ add_library(cmfm
   src/assembly/dof_map.cpp
   src/assembly/assemble.cpp
   src/assembly/mechanism.cpp
+  src/assembly/transducer_matrices.cpp
   src/modal/undamped_modes.cpp
+  src/modal/reduced_model.cpp
+  src/modal/coriolis_modes.cpp
+  src/modal/phase_difference.cpp
+  src/modal/flow_sweep.cpp
   src/io/matrix_market.cpp
   src/io/tube_path.cpp
   src/io/model_file.cpp

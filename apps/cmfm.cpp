@@ -3,6 +3,8 @@
 //   cmfm check  MODEL [--set NAME=VALUE]... [--strict] [--json]
 //   cmfm modes  MODEL [--count N] [--flow PHI] [--json]
 //   cmfm export MODEL --matrices DIR [--format mtx] [--json]
+//   cmfm coriolis MODEL --mode K --sensors S1,S2 [--flow PHI] [--method projection|sparse|both]
+//   cmfm sweep MODEL --flow A:B:N | --density A:B:N [--csv FILE] [--json]
 //
 // Exit status: 0 success, 2 bad input (with file:line:column), 1 numerical failure.
 #include <unistd.h>
@@ -17,127 +19,22 @@
 #include <map>
 #include <string>
 
+#include "cli_support.hpp"
 #include "cmfm/cmfm.hpp"
+#include "coriolis_commands.hpp"
 
 namespace {
 
 using json = nlohmann::json;
 
-constexpr int kExitBadInput = 2;
-constexpr int kExitNumerical = 1;
+using cli::Common;
+using cli::kExitBadInput;
+using cli::kExitNumerical;
+using cli::load_and_assemble;
+using cli::load_options;
+using cli::Progress;
+using cli::rigid_mass;
 const char* kAxes[6] = {"x", "y", "z", "Rx", "Ry", "Rz"};
-
-// Progress on a terminal only (stderr), so that pipes and files stay clean: a stage message for
-// short steps, a bar for steps that report their fraction (assembly), and a running count with the
-// elapsed time for steps of unknown length (eigensolver iterations).
-class Progress {
- public:
-  using Clock = std::chrono::steady_clock;
-
-  Progress() : enabled_(isatty(STDERR_FILENO) != 0) {}
-  void stage(const std::string& what) {
-    stage_ = what;
-    stage_start_ = Clock::now();
-    last_draw_ = {};
-    last_step_.clear();
-    if (!enabled_)
-      return;
-    std::fprintf(stderr, "\r\033[K[cmfm] %s...", what.c_str());
-    std::fflush(stderr);
-  }
-  /// For AssemblyOptions::progress and ModalOptions::progress; null when not on a terminal.
-  cmfm::ProgressCallback callback() {
-    if (!enabled_)
-      return {};
-    return [this](const char* step, double done, double total) { draw(step, done, total); };
-  }
-  ~Progress() {
-    if (enabled_)
-      std::fprintf(stderr, "\r\033[K");
-  }
-
- private:
-  void draw(const char* step, double done, double total) {
-    const Clock::time_point now = Clock::now();
-    // At most 10 redraws per second, but a new step is always shown.
-    if (step == last_step_ && now - last_draw_ < std::chrono::milliseconds(100))
-      return;
-    last_draw_ = now;
-    last_step_ = step;
-    const double elapsed = std::chrono::duration<double>(now - stage_start_).count();
-    if (total > 0) {
-      constexpr int width = 30;
-      const double fraction = std::clamp(done / total, 0.0, 1.0);
-      const int filled = static_cast<int>(fraction * width);
-      std::fprintf(stderr, "\r\033[K[cmfm] %s: %s [%s%s] %3.0f%% %.1f s", stage_.c_str(), step,
-                   std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(), 100 * fraction,
-                   elapsed);
-    } else if (done > 0) {
-      std::fprintf(stderr, "\r\033[K[cmfm] %s: %s, %.0f solves, %.1f s", stage_.c_str(), step, done, elapsed);
-    } else {
-      std::fprintf(stderr, "\r\033[K[cmfm] %s: %s..., %.1f s", stage_.c_str(), step, elapsed);
-    }
-    std::fflush(stderr);
-  }
-
-  bool enabled_;
-  std::string stage_, last_step_;
-  Clock::time_point stage_start_ = Clock::now(), last_draw_;
-};
-
-struct Common {
-  std::string model_path;
-  std::vector<std::string> settings;
-  bool strict = false;
-  bool json = false;
-};
-
-cmfm::LoadOptions load_options(const Common& common) {
-  cmfm::LoadOptions options;
-  options.strict = common.strict;
-  for (const std::string& setting : common.settings) {
-    const auto equals = setting.find('=');
-    if (equals == std::string::npos || equals == 0) {
-      throw cmfm::InputError("--set " + setting, "expected NAME=VALUE", "write for example --set L=0.05");
-    }
-    const std::string value = setting.substr(equals + 1);
-    char* end = nullptr;
-    const double number = std::strtod(value.c_str(), &end);
-    if (value.empty() || *end != '\0' || !std::isfinite(number)) {
-      throw cmfm::InputError("--set " + setting, "'" + value + "' is not a finite number",
-                             "give a number in SI units");
-    }
-    options.parameter_overrides[setting.substr(0, equals)] = number;
-  }
-  return options;
-}
-
-void print_warnings(const cmfm::ModelFile& file) {
-  for (const auto& warning : file.warnings) {
-    std::fprintf(stderr, "%s: warning: %s\n", warning.location.str().c_str(), warning.message.c_str());
-  }
-}
-
-// The rigid-body mass matrix of everything that moves with the casing motion x0:
-// R^T M11 R + R^T M12 + M12^T R + M22 (its (0,0) entry is the total mass).
-cmfm::Matrix6 rigid_mass(const cmfm::System& system) {
-  const Eigen::MatrixXd m12(system.mass.casing);
-  const Eigen::MatrixXd r = system.rigid_influence;
-  const Eigen::MatrixXd mr = system.mass.free * r;
-  cmfm::Matrix6 out = r.transpose() * mr + r.transpose() * m12 + m12.transpose() * r;
-  out += system.mass.casing_casing;
-  return out;
-}
-
-// Loads the model file (printing its warnings) and assembles it.
-std::pair<cmfm::ModelFile, cmfm::System> load_and_assemble(const Common& common, Progress& progress) {
-  progress.stage("loading " + common.model_path);
-  cmfm::ModelFile file = cmfm::load_model_file(common.model_path, load_options(common));
-  print_warnings(file);
-  progress.stage("assembling");
-  cmfm::System system = cmfm::assemble(file.model, {}, progress.callback());
-  return {std::move(file), std::move(system)};
-}
 
 int run_check(const Common& common) {
   Progress progress;
@@ -302,6 +199,44 @@ int main(int argc, char** argv) {
   export_command->add_option("--matrices", directory, "output directory")->required();
   export_command->add_option("--format", format, "matrix format (mtx)");
 
+  auto add_basis = [](CLI::App* command, cli::BasisArgs& basis) {
+    command->add_option("--basis", basis.modes,
+                        "undamped modes in the projection basis (default max(20, 2 x modes))");
+    command->add_option("--correction", basis.correction,
+                        "add static-correction vectors K^-1 C1 v_i for the first N basis modes");
+    command->add_flag("--modal-damping", basis.modal_damping,
+                      "add the model file's modal damping (Q or zeta) to every mode");
+  };
+  CLI::App* coriolis = app.add_subcommand(
+      "coriolis", "Coriolis modes: the quadratic eigenproblem and the sensor phase difference");
+  add_common(coriolis);
+  cli::CoriolisArgs coriolis_args;
+  coriolis->add_option("--mode", coriolis_args.mode, "the actuation mode (1-based, by frequency)")
+      ->required();
+  coriolis->add_option("--sensors", coriolis_args.sensors, "two sensors or outputs, e.g. s1,s2")->required();
+  coriolis->add_option("--flow", coriolis_args.flow,
+                       "mass flow [kg/s] (default: the model's operating point)");
+  coriolis->add_option("--count", coriolis_args.count, "complex modes listed");
+  coriolis->add_option("--method", coriolis_args.method,
+                       "projection (fast), sparse (full problem) or both (the check)");
+  coriolis->add_option(
+      "--reduced", coriolis_args.reduced_directory,
+      "write K_red, D_red, C_red, N2_red, Np_red, F_dis (MatrixMarket and reduced.json) to DIR");
+  add_basis(coriolis, coriolis_args.basis);
+  CLI::App* sweep =
+      app.add_subcommand("sweep", "modes against mass flow or fluid density; divergence and flutter");
+  add_common(sweep);
+  cli::SweepArgs sweep_args;
+  sweep->add_option("--flow", sweep_args.flow_range, "mass flows START:STOP:COUNT [kg/s]");
+  sweep->add_option("--density", sweep_args.density_range, "fluid densities START:STOP:COUNT [kg/m^3]");
+  sweep->add_option("--fluid", sweep_args.fluid, "the fluid whose density is swept (default: all)");
+  sweep->add_option("--count", sweep_args.count, "modes followed");
+  sweep->add_option("--mode", sweep_args.mode,
+                    "with --sensors: follow this mode's phase difference and time lag");
+  sweep->add_option("--sensors", sweep_args.sensors, "two sensors or outputs, e.g. s1,s2");
+  sweep->add_option("--csv", sweep_args.csv, "write every mode of every step as CSV (a Campbell diagram)");
+  add_basis(sweep, sweep_args.basis);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -313,6 +248,10 @@ int main(int argc, char** argv) {
       return run_check(common);
     if (*modes)
       return run_modes(common, count, flow);
+    if (*coriolis)
+      return cli::run_coriolis(common, coriolis_args);
+    if (*sweep)
+      return cli::run_sweep(common, sweep_args);
     return run_export(common, directory, format);
   } catch (const cmfm::MechanismError& error) {
     // A mechanism is bad input: point at the first node that moves.

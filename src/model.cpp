@@ -198,6 +198,17 @@ std::size_t Model::add_fluid(const Fluid& fluid) {
   return add_named(fluids_, fluid_names_, fluid, "fluid");
 }
 
+void Model::set_fluid_density(std::size_t fluid, double density) {
+  if (fluid >= fluids_.size()) {
+    throw InputError("fluid " + std::to_string(fluid), "does not exist",
+                     "give the index of a fluid of the model");
+  }
+  Fluid changed = fluids_[fluid];
+  changed.density = density;
+  changed.validate();
+  fluids_[fluid] = changed;
+}
+
 void Model::claim_element_name(const std::string& name) {
   if (name.empty())
     throw InputError("element", "has no name", "give every element a unique name");

@@ -122,6 +122,9 @@ class Model {
   std::size_t add_material(const Material& material);
   std::size_t add_section(const Section& section);
   std::size_t add_fluid(const Fluid& fluid);
+  /// Changes the density of fluid `fluid` (a fluid-density sweep re-assembles the model with it).
+  /// Throws InputError for an unknown index or a density that is not positive and finite.
+  void set_fluid_density(std::size_t fluid, double density);
   std::size_t add_beam(const Beam& beam);
   std::size_t add_tube(const Beam& beam, std::size_t fluid, double flow_fraction = 1.0);
   std::size_t add_truss(const Truss& truss);

@@ -1,5 +1,7 @@
 #include "cmfm/matrix_market.hpp"
 
+#include "cmfm/atomic_file.hpp"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -45,6 +47,55 @@ std::string csv_field(const std::string& text) {
 
 }  // namespace
 
+void write_file_atomically(const std::string& path, const std::string& contents) {
+  write_atomically(path, [&](const std::string& temporary) {
+    std::FILE* out = std::fopen(temporary.c_str(), "wb");
+    if (!out)
+      return false;
+    bool ok = std::fwrite(contents.data(), 1, contents.size(), out) == contents.size();
+    ok = std::fflush(out) == 0 && ok;
+    ok = std::fclose(out) == 0 && ok;
+    return ok;
+  });
+}
+
+void write_matrix_market(const Eigen::MatrixXd& matrix, const std::string& path) {
+  // Array format, column by column, as the MatrixMarket standard orders dense matrices.
+  write_atomically(path, [&](const std::string& temporary) {
+    std::FILE* out = std::fopen(temporary.c_str(), "w");
+    if (!out)
+      return false;
+    bool ok = std::fprintf(out, "%%%%MatrixMarket matrix array real general\n%ld %ld\n",
+                           static_cast<long>(matrix.rows()), static_cast<long>(matrix.cols())) > 0;
+    for (long j = 0; ok && j < matrix.cols(); ++j)
+      for (long i = 0; ok && i < matrix.rows(); ++i)
+        ok = std::fprintf(out, "%.17g\n", matrix(i, j)) > 0;
+    ok = std::fflush(out) == 0 && ok;
+    ok = std::fclose(out) == 0 && ok;
+    return ok;
+  });
+}
+
+void export_reduced_model(const ReducedModel& reduced, const std::string& directory) {
+  std::error_code error;
+  std::filesystem::create_directories(directory, error);
+  if (error) {
+    throw InputError("directory '" + directory + "'", "could not be created: " + error.message(),
+                     "give a writable directory");
+  }
+  const std::filesystem::path dir(directory);
+  const std::pair<const char*, const Eigen::MatrixXd*> matrices[] = {{"K_red", &reduced.stiffness},
+                                                                     {"D_red", &reduced.damping},
+                                                                     {"C_red", &reduced.coriolis},
+                                                                     {"N2_red", &reduced.flow_stiffness},
+                                                                     {"Np_red", &reduced.pressure_stiffness},
+                                                                     {"V", &reduced.basis}};
+  for (const auto& [name, matrix] : matrices)
+    write_matrix_market(*matrix, (dir / (std::string(name) + ".mtx")).string());
+  write_matrix_market(Eigen::MatrixXd(reduced.casing_inertia), (dir / "F_dis.mtx").string());
+  write_matrix_market(Eigen::MatrixXd(reduced.casing_coriolis), (dir / "F_dis_C1.mtx").string());
+}
+
 void write_matrix_market(const SparseMatrix& matrix, const std::string& path) {
   // Written here rather than with Eigen::saveMarket, which does not report a failed write (a
   // full disk would leave a truncated file behind the rename). 17 significant digits make every
@@ -86,7 +137,7 @@ void export_matrix_market(const System& system, const std::string& directory) {
     write_matrix_market(matrix->casing,
                         (dir / (std::string(name) + (name[1] ? "_12" : "12") + ".mtx")).string());
   }
-  write_matrix_market(system.rigid_influence.sparseView(0.0, 0.0), (dir / "R.mtx").string());
+  write_matrix_market(SparseMatrix(system.rigid_influence.sparseView(0.0, 0.0)), (dir / "R.mtx").string());
   write_atomically((dir / "dofs.csv").string(), [&](const std::string& temporary) {
     std::ofstream out(temporary);
     out << "index,node,direction\n";

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "../format.hpp"
+#include "../suggestion.hpp"
 #include "cmfm/tube_path.hpp"
 
 namespace cmfm {
@@ -31,44 +32,10 @@ SourceLocation ModelFile::location_of_node(const std::string& node) const {
 
 namespace {
 
+using detail::join;
+using detail::suggestion;
+
 constexpr int kFormatVersion = 1;
-
-// Levenshtein distance, for "did you mean".
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j)
-    row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
-
-std::string suggestion(const std::string& word, const std::vector<std::string>& choices) {
-  std::string best;
-  std::size_t best_distance = std::max<std::size_t>(2, word.size() / 3) + 1;
-  for (const std::string& choice : choices) {
-    const std::size_t d = edit_distance(word, choice);
-    if (d < best_distance) {
-      best_distance = d;
-      best = choice;
-    }
-  }
-  return best;
-}
-
-std::string join(const std::vector<std::string>& words) {
-  std::string out;
-  for (const std::string& w : words)
-    out += (out.empty() ? "" : ", ") + w;
-  return out;
-}
 
 // One YAML node with the file it came from.
 struct Located {

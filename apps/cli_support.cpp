@@ -1,0 +1,83 @@
+#include "cli_support.hpp"
+
+#include <cmath>
+#include <cstdlib>
+
+namespace cli {
+
+cmfm::LoadOptions load_options(const Common& common) {
+  cmfm::LoadOptions options;
+  options.strict = common.strict;
+  for (const std::string& setting : common.settings) {
+    const auto equals = setting.find('=');
+    if (equals == std::string::npos || equals == 0) {
+      throw cmfm::InputError("--set " + setting, "expected NAME=VALUE", "write for example --set L=0.05");
+    }
+    const std::string value = setting.substr(equals + 1);
+    char* end = nullptr;
+    const double number = std::strtod(value.c_str(), &end);
+    if (value.empty() || *end != '\0' || !std::isfinite(number)) {
+      throw cmfm::InputError("--set " + setting, "'" + value + "' is not a finite number",
+                             "give a number in SI units");
+    }
+    options.parameter_overrides[setting.substr(0, equals)] = number;
+  }
+  return options;
+}
+
+void print_warnings(const cmfm::ModelFile& file) {
+  for (const auto& warning : file.warnings) {
+    std::fprintf(stderr, "%s: warning: %s\n", warning.location.str().c_str(), warning.message.c_str());
+  }
+}
+
+// R^T M11 R + R^T M12 + M12^T R + M22 (its (0,0) entry is the total mass): the casing motion x0
+// moves all of it.
+cmfm::Matrix6 rigid_mass(const cmfm::System& system) {
+  const Eigen::MatrixXd m12(system.mass.casing);
+  const Eigen::MatrixXd r = system.rigid_influence;
+  const Eigen::MatrixXd mr = system.mass.free * r;
+  cmfm::Matrix6 out = r.transpose() * mr + r.transpose() * m12 + m12.transpose() * r;
+  out += system.mass.casing_casing;
+  return out;
+}
+
+std::pair<cmfm::ModelFile, cmfm::System> load_and_assemble(const Common& common, Progress& progress) {
+  progress.stage("loading " + common.model_path);
+  cmfm::ModelFile file = cmfm::load_model_file(common.model_path, load_options(common));
+  print_warnings(file);
+  progress.stage("assembling");
+  cmfm::System system = cmfm::assemble(file.model, {}, progress.callback());
+  return {std::move(file), std::move(system)};
+}
+
+std::vector<double> parse_range(const std::string& option, const std::string& text) {
+  const auto first = text.find(':'), second = first == std::string::npos ? first : text.find(':', first + 1);
+  auto number = [&](const std::string& part, bool whole) {
+    char* end = nullptr;
+    const double value = std::strtod(part.c_str(), &end);
+    if (part.empty() || *end != '\0' || !std::isfinite(value) || (whole && value != std::floor(value))) {
+      throw cmfm::InputError(option + " " + text,
+                             "'" + part + "' is not a " + (whole ? "whole number" : "finite number"),
+                             "write START:STOP:COUNT, for example " + option + " 0:0.01:21");
+    }
+    return value;
+  };
+  if (second == std::string::npos || text.find(':', second + 1) != std::string::npos) {
+    throw cmfm::InputError(option + " " + text, "is not START:STOP:COUNT",
+                           "write for example " + option + " 0:0.01:21");
+  }
+  const double start = number(text.substr(0, first), false),
+               stop = number(text.substr(first + 1, second - first - 1), false);
+  const double count = number(text.substr(second + 1), true);
+  if (count < 2 || count > 100000 || start == stop) {
+    throw cmfm::InputError(option + " " + text, "needs 2 to 100000 steps between two different values",
+                           "write for example " + option + " 0:0.01:21");
+  }
+  std::vector<double> values(static_cast<std::size_t>(count));
+  for (std::size_t i = 0; i < values.size(); ++i)
+    values[i] = start + (stop - start) * static_cast<double>(i) / (count - 1);
+  return values;
+}
+
+}  // namespace cli

@@ -1,0 +1,94 @@
+// Shared by the cmfm commands: options every command takes, progress on a terminal, loading.
+#pragma once
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "cmfm/cmfm.hpp"
+
+namespace cli {
+
+constexpr int kExitBadInput = 2;
+constexpr int kExitNumerical = 1;
+
+// Progress on a terminal only (stderr), so that pipes and files stay clean: a stage message for
+// short steps, a bar for steps that report their fraction (assembly), and a running count with the
+// elapsed time for steps of unknown length (eigensolver iterations).
+class Progress {
+ public:
+  using Clock = std::chrono::steady_clock;
+
+  Progress() : enabled_(isatty(STDERR_FILENO) != 0) {}
+  void stage(const std::string& what) {
+    stage_ = what;
+    stage_start_ = Clock::now();
+    last_draw_ = {};
+    last_step_.clear();
+    if (!enabled_)
+      return;
+    std::fprintf(stderr, "\r\033[K[cmfm] %s...", what.c_str());
+    std::fflush(stderr);
+  }
+  /// For AssemblyOptions::progress and ModalOptions::progress; null when not on a terminal.
+  cmfm::ProgressCallback callback() {
+    if (!enabled_)
+      return {};
+    return [this](const char* step, double done, double total) { draw(step, done, total); };
+  }
+  ~Progress() {
+    if (enabled_)
+      std::fprintf(stderr, "\r\033[K");
+  }
+
+ private:
+  void draw(const char* step, double done, double total) {
+    const Clock::time_point now = Clock::now();
+    // At most 10 redraws per second, but a new step is always shown.
+    if (step == last_step_ && now - last_draw_ < std::chrono::milliseconds(100))
+      return;
+    last_draw_ = now;
+    last_step_ = step;
+    const double elapsed = std::chrono::duration<double>(now - stage_start_).count();
+    if (total > 0) {
+      constexpr int width = 30;
+      const double fraction = std::clamp(done / total, 0.0, 1.0);
+      const int filled = static_cast<int>(fraction * width);
+      std::fprintf(stderr, "\r\033[K[cmfm] %s: %s [%s%s] %3.0f%% %.1f s", stage_.c_str(), step,
+                   std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(), 100 * fraction,
+                   elapsed);
+    } else if (done > 0) {
+      std::fprintf(stderr, "\r\033[K[cmfm] %s: %s, %.0f solves, %.1f s", stage_.c_str(), step, done, elapsed);
+    } else {
+      std::fprintf(stderr, "\r\033[K[cmfm] %s: %s..., %.1f s", stage_.c_str(), step, elapsed);
+    }
+    std::fflush(stderr);
+  }
+
+  bool enabled_;
+  std::string stage_, last_step_;
+  Clock::time_point stage_start_ = Clock::now(), last_draw_;
+};
+
+struct Common {
+  std::string model_path;
+  std::vector<std::string> settings;
+  bool strict = false;
+  bool json = false;
+};
+
+cmfm::LoadOptions load_options(const Common& common);
+void print_warnings(const cmfm::ModelFile& file);
+/// The rigid-body mass matrix of everything that moves with the casing motion x0.
+cmfm::Matrix6 rigid_mass(const cmfm::System& system);
+/// Loads the model file (printing its warnings) and assembles it.
+std::pair<cmfm::ModelFile, cmfm::System> load_and_assemble(const Common& common, Progress& progress);
+/// "A:B:N": N values from A to B inclusive, evenly spaced. Throws InputError naming the option.
+std::vector<double> parse_range(const std::string& option, const std::string& text);
+
+}  // namespace cli

@@ -1,0 +1,556 @@
+#include "coriolis_commands.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+namespace cli {
+
+namespace {
+
+using json = nlohmann::json;
+using Complex = std::complex<double>;
+
+// Mass flow used for the sensitivity when the operating flow is zero: small enough for the
+// linear regime of any meter (Delta t is linear in Phi up to far larger flows), large enough
+// that Delta phi stays far above round-off.
+constexpr double kProbeFlow = 1e-6;
+
+json complex_json(Complex value) {
+  return json{{"re", value.real()}, {"im", value.imag()}};
+}
+
+struct Reduced {
+  cmfm::ModalBasis modes;
+  cmfm::ReducedModel model;
+  int correction_vectors = 0;
+};
+
+// Undamped modes at zero flow (the operating pressure), optionally with static correction.
+Reduced reduce_model(const cmfm::System& system, double pressure, const BasisArgs& args, int wanted,
+                     Progress& progress) {
+  if (args.modes < 0 || args.correction < 0) {
+    throw cmfm::InputError("--basis / --correction", "must not be negative",
+                           "give a number of modes, or 0 for the default");
+  }
+  const int available = static_cast<int>(system.size()) - 1;
+  cmfm::ModalOptions options;
+  options.count = std::min(available, args.modes > 0 ? args.modes : std::max(20, 2 * wanted));
+  options.pressure = pressure;
+  progress.stage("solving for " + std::to_string(options.count) + " undamped modes");
+  Reduced out;
+  out.modes = cmfm::undamped_modes(system, options, progress.callback());
+  const int corrected = std::min(args.correction, out.modes.count());
+  progress.stage("projecting");
+  const Eigen::MatrixXd basis =
+      cmfm::coriolis_corrected_basis(system, out.modes, corrected, progress.callback());
+  out.correction_vectors = static_cast<int>(basis.cols()) - out.modes.count();
+  out.model = cmfm::reduce(system, basis);
+  return out;
+}
+
+double modal_damping_ratio(const cmfm::ModelFile& file, const BasisArgs& args) {
+  if (!args.modal_damping)
+    return 0.0;
+  if (file.modal_damping.damping_ratio)
+    return *file.modal_damping.damping_ratio;
+  if (file.modal_damping.quality_factor)
+    return 1.0 / (2.0 * *file.modal_damping.quality_factor);
+  throw cmfm::InputError("--modal-damping", "the model file has no damping: {modal: ...}",
+                         "add 'damping: {modal: {Q: 1000}}' to the model, or leave out --modal-damping");
+}
+
+struct SensorRows {
+  std::string names[2];
+  Eigen::RowVectorXd rows[2];
+};
+
+SensorRows sensor_rows(const cmfm::ModelFile& file, const cmfm::System& system, const std::string& list) {
+  const auto comma = list.find(',');
+  if (comma == std::string::npos || list.find(',', comma + 1) != std::string::npos || comma == 0 ||
+      comma + 1 == list.size()) {
+    throw cmfm::InputError("--sensors " + list, "expected two output names separated by a comma",
+                           "write for example --sensors s1,s2");
+  }
+  const cmfm::TransducerMatrices transducers = cmfm::transducer_matrices(file.model, system);
+  SensorRows out;
+  out.names[0] = list.substr(0, comma);
+  out.names[1] = list.substr(comma + 1);
+  for (int k = 0; k < 2; ++k)
+    out.rows[k] = transducers.output_free.row(transducers.output(out.names[k]));
+  return out;
+}
+
+// The phase analysis of mode `index` (0-based) of `modes`.
+struct PhaseResult {
+  cmfm::ObservedMode observed;
+  cmfm::PhaseDifference phase;
+  double sensitivity_flow = 0;  // the flow the sensitivity comes from
+  cmfm::PhaseDifference sensitivity_phase;
+};
+
+json phase_json(const PhaseResult& result) {
+  const cmfm::PhaseDifference& p = result.phase;
+  const cmfm::PhaseDifference& s = result.sensitivity_phase;
+  return json{
+      {"frequency_hz", result.observed.mode.frequency_hz()},
+      {"degenerate",
+       {{"multiplicity", result.observed.multiplicity},
+        {"second_combination_ratio", result.observed.second_combination_ratio}}},
+      {"sensor_amplitudes", json::array({complex_json(p.first), complex_json(p.second)})},
+      {"antiphase", p.antiphase},
+      {"y_act", complex_json(p.actuation)},
+      {"y_cor", complex_json(p.coriolis)},
+      {"phase_difference_rad", p.exact},
+      {"phase_difference_approximations_rad",
+       {{"eq_2_14_ratio", p.ratio_approximation}, {"eq_2_17_common_mode", p.common_mode_approximation}}},
+      {"time_lag_s", p.time_lag},
+      {"sensitivity_flow_kg_s", result.sensitivity_flow},
+      {"sensitivity_rad_s_per_kg", s.sensitivity},
+      {"sensitivity_s_per_kg_s", s.time_lag_sensitivity}};
+}
+
+// The mode that `pick` chooses among the modes at flow Phi, and (at Phi or, for Phi = 0, at the
+// probe flow) its phase difference.
+template <class Solve, class Pick>
+PhaseResult analyse(Solve&& solve, Pick&& pick, double flow, const SensorRows& sensors,
+                    const cmfm::SparseMatrix& mass, std::vector<cmfm::CoriolisMode>* modes_out) {
+  auto at = [&](double phi) {
+    std::vector<cmfm::CoriolisMode> modes = solve(phi);
+    const int index = pick(modes);
+    cmfm::ObservedMode observed = cmfm::observe_mode(modes, index, sensors.rows[0], sensors.rows[1], mass);
+    return std::make_pair(std::move(modes), std::move(observed));
+  };
+  PhaseResult result;
+  auto [modes, observed] = at(flow);
+  result.observed = observed;
+  result.phase = cmfm::phase_difference(observed.mode, sensors.rows[0], sensors.rows[1], flow);
+  result.sensitivity_flow = flow != 0 ? flow : kProbeFlow;
+  if (flow != 0) {
+    result.sensitivity_phase = result.phase;
+  } else {
+    const auto probe = at(kProbeFlow);
+    result.sensitivity_phase =
+        cmfm::phase_difference(probe.second.mode, sensors.rows[0], sensors.rows[1], kProbeFlow);
+  }
+  if (modes_out)
+    *modes_out = std::move(modes);
+  return result;
+}
+
+json modes_json(const std::vector<cmfm::CoriolisMode>& modes) {
+  json list = json::array();
+  for (std::size_t i = 0; i < modes.size(); ++i) {
+    list.push_back({{"index", i + 1},
+                    {"frequency_hz", modes[i].frequency_hz()},
+                    {"growth_rate_1_s", modes[i].growth_rate()},
+                    {"damping_ratio", modes[i].damping_ratio()},
+                    {"residual", modes[i].residual}});
+  }
+  return list;
+}
+
+json matrix_json(const Eigen::MatrixXd& matrix) {
+  json rows = json::array();
+  for (Eigen::Index i = 0; i < matrix.rows(); ++i) {
+    json row = json::array();
+    for (Eigen::Index j = 0; j < matrix.cols(); ++j)
+      row.push_back(matrix(i, j));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+void write_reduced(const Reduced& reduced, const cmfm::ModelFile& file, const std::string& directory) {
+  cmfm::export_reduced_model(reduced.model, directory);
+  json frequencies = json::array();
+  for (int i = 0; i < reduced.modes.count(); ++i)
+    frequencies.push_back(reduced.modes.frequency_hz(i));
+  const json document{
+      {"description",
+       "reduced model q = V z, V^T M V = I (cmfm coriolis --reduced); C_red per kg/s, N2_red per (kg/s)^2, "
+       "Np_red per Pa, F_dis = V^T (M11 R + M12) for the casing accelerations (ax, ay, az, aRx, aRy, aRz)"},
+      {"basis_modes", reduced.modes.count()},
+      {"correction_vectors", reduced.correction_vectors},
+      {"undamped_frequencies_hz", frequencies},
+      {"casing_reference_point_m",
+       {file.model.casing_reference().x(), file.model.casing_reference().y(),
+        file.model.casing_reference().z()}},
+      {"K_red", matrix_json(reduced.model.stiffness)},
+      {"D_red", matrix_json(reduced.model.damping)},
+      {"C_red", matrix_json(reduced.model.coriolis)},
+      {"N2_red", matrix_json(reduced.model.flow_stiffness)},
+      {"Np_red", matrix_json(reduced.model.pressure_stiffness)},
+      {"F_dis", matrix_json(reduced.model.casing_inertia)},
+      {"F_dis_C1", matrix_json(reduced.model.casing_coriolis)}};
+  cmfm::write_file_atomically(directory + "/reduced.json", document.dump(2) + "\n");
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void print_phase(const char* title, const PhaseResult& r, const SensorRows& sensors) {
+  const cmfm::PhaseDifference& p = r.phase;
+  std::printf("%s\n", title);
+  std::printf("  mode at %.9g Hz%s\n", r.observed.mode.frequency_hz(),
+              r.observed.multiplicity > 1
+                  ? (" (degenerate x" + std::to_string(r.observed.multiplicity) +
+                     ": the combination the sensors see; second combination seen at " +
+                     std::to_string(r.observed.second_combination_ratio) + ")")
+                        .c_str()
+                  : "");
+  std::printf("  %s = %.6e %+.6ei, %s = %.6e %+.6ei (%s)\n", sensors.names[0].c_str(), p.first.real(),
+              p.first.imag(), sensors.names[1].c_str(), p.second.real(), p.second.imag(),
+              p.antiphase ? "antiphase" : "in phase");
+  std::printf("  phase difference %.9e rad (Eq. 2.14 approx. %.9e, Eq. 2.17 approx. %.9e)\n", p.exact,
+              p.ratio_approximation, p.common_mode_approximation);
+  std::printf("  time lag %.9e s\n", p.time_lag);
+  std::printf("  sensitivity %.9e rad s/kg, %.9e s per kg/s (at %.3g kg/s)\n",
+              r.sensitivity_phase.sensitivity, r.sensitivity_phase.time_lag_sensitivity, r.sensitivity_flow);
+}
+
+}  // namespace
+
+int run_coriolis(const Common& common, const CoriolisArgs& args) {
+  if (args.method != "projection" && args.method != "sparse" && args.method != "both") {
+    throw cmfm::InputError("--method " + args.method, "is not a method", "use projection, sparse or both");
+  }
+  if (args.mode < 1 || args.count < 1)
+    throw cmfm::InputError("--mode / --count", "must be at least 1", "count modes from 1");
+  Progress progress;
+  const auto [file, system] = load_and_assemble(common, progress);
+  const SensorRows sensors = sensor_rows(file, system, args.sensors);
+  const double flow = args.flow ? *args.flow : file.operating_point.mass_flow;
+  const double pressure = file.operating_point.pressure;
+  if (!std::isfinite(flow))
+    throw cmfm::InputError("--flow", "is not finite", "give a mass flow in kg/s");
+  const int count = std::max(args.count, args.mode);
+  const int index = args.mode - 1;
+
+  json out{{"model", common.model_path}, {"mass_flow_kg_s", flow},
+           {"pressure_pa", pressure},    {"method", args.method},
+           {"mode", args.mode},          {"sensors", {sensors.names[0], sensors.names[1]}}};
+  std::optional<PhaseResult> projected, sparse;
+  std::vector<cmfm::CoriolisMode> projected_modes, sparse_modes;
+  double projection_seconds = 0, sparse_seconds = 0;
+  std::optional<Reduced> reduced;
+  if (args.method != "sparse" || !args.reduced_directory.empty()) {
+    const auto start = std::chrono::steady_clock::now();
+    reduced = reduce_model(system, pressure, args.basis, count, progress);
+    cmfm::CoriolisModeOptions options;
+    options.count = std::min<int>(count, static_cast<int>(2 * reduced->model.size()));
+    options.modal_damping_ratio = modal_damping_ratio(file, args.basis);
+    progress.stage("solving the quadratic eigenproblem (projection)");
+    if (args.method != "sparse") {
+      auto pick = [&](const std::vector<cmfm::CoriolisMode>& modes) {
+        if (index >= static_cast<int>(modes.size())) {
+          throw cmfm::InputError("--mode " + std::to_string(args.mode),
+                                 "only " + std::to_string(modes.size()) + " modes were found",
+                                 "ask for a lower mode or a larger basis (--basis)");
+        }
+        return index;
+      };
+      projected = analyse(
+          [&](double phi) {
+            return cmfm::coriolis_modes(reduced->model, {phi, pressure}, options);
+          },
+          pick, flow, sensors, system.mass.free, &projected_modes);
+    }
+    projection_seconds = seconds_since(start);
+    out["basis"] = {{"undamped_modes", reduced->modes.count()},
+                    {"correction_vectors", reduced->correction_vectors},
+                    {"size", reduced->model.size()}};
+    if (!args.reduced_directory.empty()) {
+      progress.stage("writing " + args.reduced_directory);
+      write_reduced(*reduced, file, args.reduced_directory);
+      out["reduced_directory"] = args.reduced_directory;
+    }
+  }
+  if (args.method != "projection") {
+    const auto start = std::chrono::steady_clock::now();
+    cmfm::CoriolisModeOptions options;
+    options.count = count;
+    // Target the mode's undamped frequency so that the shift-invert finds it and its neighbours.
+    cmfm::ModalOptions undamped;
+    undamped.count = std::min<int>(count, static_cast<int>(system.size()) - 1);
+    undamped.pressure = pressure;
+    progress.stage("solving for the target frequency");
+    const cmfm::ModalBasis targets = cmfm::undamped_modes(system, undamped, progress.callback());
+    options.target_hz = targets.frequency_hz(std::min(index, targets.count() - 1));
+    options.count = std::min<int>(count, static_cast<int>(system.size()) - 2);
+    progress.stage("solving the quadratic eigenproblem (sparse)");
+    // The sparse solve returns the modes nearest the target: mode k is the one nearest the k-th
+    // undamped frequency.
+    auto pick = [&](const std::vector<cmfm::CoriolisMode>& modes) {
+      int nearest = 0;
+      for (int i = 1; i < static_cast<int>(modes.size()); ++i) {
+        if (std::abs(modes[static_cast<std::size_t>(i)].frequency_hz() - options.target_hz) <
+            std::abs(modes[static_cast<std::size_t>(nearest)].frequency_hz() - options.target_hz))
+          nearest = i;
+      }
+      return nearest;
+    };
+    sparse = analyse(
+        [&](double phi) {
+          return cmfm::coriolis_modes_sparse(system, {phi, pressure}, options, progress.callback());
+        },
+        pick, flow, sensors, system.mass.free, &sparse_modes);
+    sparse_seconds = seconds_since(start);
+  }
+  progress.stage("done");
+
+  if (projected) {
+    out["modes"] = modes_json(projected_modes);
+    out.update(phase_json(*projected));
+    out["seconds"] = projection_seconds;
+    // Modal participation of y_act and y_cor (Eq. 2.18-2.19) over the basis vectors.
+    const Eigen::RowVectorXd act =
+        0.5 * (sensors.rows[0] - (projected->phase.antiphase ? 1.0 : -1.0) * sensors.rows[1]);
+    const Eigen::RowVectorXd cor =
+        0.5 * (sensors.rows[0] + (projected->phase.antiphase ? 1.0 : -1.0) * sensors.rows[1]);
+    const Eigen::RowVectorXd act_modal = act * reduced->model.basis, cor_modal = cor * reduced->model.basis;
+    out["participation"] = {
+        {"y_act", std::vector<double>(act_modal.data(), act_modal.data() + act_modal.size())},
+        {"y_cor", std::vector<double>(cor_modal.data(), cor_modal.data() + cor_modal.size())}};
+  }
+  if (sparse) {
+    json check = phase_json(*sparse);
+    check["modes"] = modes_json(sparse_modes);
+    check["seconds"] = sparse_seconds;
+    if (projected) {
+      check["frequency_relative_difference"] =
+          std::abs(sparse->observed.mode.frequency_hz() / projected->observed.mode.frequency_hz() - 1.0);
+      check["time_lag_relative_difference"] =
+          std::abs(sparse->sensitivity_phase.time_lag / projected->sensitivity_phase.time_lag - 1.0);
+      out["sparse"] = check;
+    } else {
+      out.update(check);
+    }
+  }
+
+  if (common.json) {
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("%s: Coriolis modes at mass flow %.6g kg/s, pressure %.6g Pa\n", common.model_path.c_str(),
+              flow, pressure);
+  if (reduced) {
+    std::printf("projection on %d undamped modes + %d correction vectors (%.3f s)\n", reduced->modes.count(),
+                reduced->correction_vectors, projection_seconds);
+  }
+  const std::vector<cmfm::CoriolisMode>& listed = projected ? projected_modes : sparse_modes;
+  std::printf("%5s %16s %14s %12s %10s\n", "mode", "f [Hz]", "growth [1/s]", "zeta", "residual");
+  for (std::size_t i = 0; i < listed.size(); ++i) {
+    std::printf("%5zu %16.9f %14.6e %12.4e %10.2e\n", i + 1, listed[i].frequency_hz(),
+                listed[i].growth_rate(), listed[i].damping_ratio(), listed[i].residual);
+  }
+  if (projected)
+    print_phase(("mode " + std::to_string(args.mode) + ", projection:").c_str(), *projected, sensors);
+  if (sparse) {
+    print_phase(("mode " + std::to_string(args.mode) + ", full sparse solve (" +
+                 std::to_string(sparse_seconds) + " s):")
+                    .c_str(),
+                *sparse, sensors);
+    if (projected) {
+      std::printf("  projection vs sparse: frequency %.2e, time lag %.2e (relative)\n",
+                  out["sparse"]["frequency_relative_difference"].get<double>(),
+                  out["sparse"]["time_lag_relative_difference"].get<double>());
+    }
+  }
+  return 0;
+}
+
+namespace {
+
+std::string csv_number(double value) {
+  if (!std::isfinite(value))
+    return "";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.12g", value);
+  return text;
+}
+
+}  // namespace
+
+int run_sweep(const Common& common, const SweepArgs& args) {
+  if (args.flow_range.empty() == args.density_range.empty()) {
+    throw cmfm::InputError("sweep", "needs exactly one of --flow and --density",
+                           "write --flow 0:0.01:21 or --density 1.2:998:5");
+  }
+  if (args.count < 1)
+    throw cmfm::InputError("--count", "must be at least 1", "count modes from 1");
+  if ((args.mode > 0) != !args.sensors.empty()) {
+    throw cmfm::InputError("--mode / --sensors", "go together",
+                           "give both to follow a phase difference through the sweep");
+  }
+  const bool by_flow = !args.flow_range.empty();
+  const std::vector<double> values =
+      by_flow ? parse_range("--flow", args.flow_range) : parse_range("--density", args.density_range);
+  Progress progress;
+  auto [file, system] = load_and_assemble(common, progress);
+  const double pressure = file.operating_point.pressure;
+  std::optional<SensorRows> sensors;
+  if (!args.sensors.empty())
+    sensors = sensor_rows(file, system, args.sensors);
+  cmfm::SweepOptions options;
+  options.modes.count = std::max(args.count, args.mode);
+  options.modes.modal_damping_ratio = modal_damping_ratio(file, args.basis);
+
+  cmfm::FlowSweep sweep;
+  std::vector<double> densities;
+  if (by_flow) {
+    const Reduced reduced = reduce_model(system, pressure, args.basis, options.modes.count, progress);
+    options.modes.count = std::min<int>(options.modes.count, static_cast<int>(2 * reduced.model.size()));
+    progress.stage("sweeping " + std::to_string(values.size()) + " flows");
+    sweep = cmfm::sweep_flow(reduced.model, values, pressure, options);
+  } else {
+    // Every step re-assembles: the fluid mass is in M and N2 scales with 1 / rho_f.
+    std::vector<std::size_t> swept;
+    for (std::size_t f = 0; f < file.model.fluids().size(); ++f)
+      if (args.fluid.empty() || file.model.fluids()[f].name == args.fluid)
+        swept.push_back(f);
+    if (swept.empty()) {
+      throw cmfm::InputError("--fluid " + args.fluid, "is not a fluid of the model",
+                             "give the name of one of its fluids");
+    }
+    cmfm::Model model = file.model;
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      for (const std::size_t f : swept)
+        model.set_fluid_density(f, values[i]);
+      progress.stage("density step " + std::to_string(i + 1) + " of " + std::to_string(values.size()));
+      const cmfm::System step_system = cmfm::assemble(model);
+      const Reduced reduced = reduce_model(step_system, pressure, args.basis, options.modes.count, progress);
+      cmfm::SweepOptions step_options = options;
+      step_options.modes.count =
+          std::min<int>(options.modes.count, static_cast<int>(2 * reduced.model.size()));
+      cmfm::FlowSweep one =
+          cmfm::sweep_flow(reduced.model, {file.operating_point.mass_flow}, pressure, step_options);
+      cmfm::FlowSweepStep step = std::move(one.steps.front());
+      // Different bases per step: track on the full shapes.
+      for (cmfm::CoriolisMode& mode : step.modes)
+        mode.modal.resize(0);
+      if (!sweep.steps.empty())
+        step.mac = cmfm::track_modes(sweep.steps.back().modes, step.modes);
+      sweep.steps.push_back(std::move(step));
+      densities.push_back(values[i]);
+    }
+  }
+  progress.stage("done");
+
+  // Phase difference of the followed mode (its tracked position) at every step.
+  std::vector<std::optional<cmfm::PhaseDifference>> phases(sweep.steps.size());
+  if (sensors) {
+    for (std::size_t i = 0; i < sweep.steps.size(); ++i) {
+      const auto& step = sweep.steps[i];
+      const int index = args.mode - 1;
+      if (index >= static_cast<int>(step.modes.size()))
+        continue;
+      try {
+        const cmfm::ObservedMode observed =
+            cmfm::observe_mode(step.modes, index, sensors->rows[0], sensors->rows[1], system.mass.free);
+        phases[i] = cmfm::phase_difference(observed.mode, sensors->rows[0], sensors->rows[1], step.mass_flow);
+      } catch (const cmfm::InputError&) {
+        // The sensors do not see the mode at this step (it has become real, say): no phase.
+      }
+    }
+  }
+
+  json steps = json::array();
+  std::ostringstream csv;
+  csv << "step," << (by_flow ? "mass_flow_kg_s" : "fluid_density_kg_m3")
+      << ",track,frequency_hz,growth_rate_1_s,damping_ratio,mac,stable"
+      << (sensors ? ",phase_difference_rad,time_lag_s" : "") << "\n";
+  for (std::size_t i = 0; i < sweep.steps.size(); ++i) {
+    const cmfm::FlowSweepStep& step = sweep.steps[i];
+    json modes = json::array();
+    for (std::size_t j = 0; j < step.modes.size(); ++j) {
+      const cmfm::CoriolisMode& mode = step.modes[j];
+      modes.push_back({{"track", j + 1},
+                       {"frequency_hz", mode.frequency_hz()},
+                       {"growth_rate_1_s", mode.growth_rate()},
+                       {"damping_ratio", mode.damping_ratio()},
+                       {"mac", step.mac[j]}});
+      csv << i + 1 << ',' << csv_number(by_flow ? step.mass_flow : densities[i]) << ',' << j + 1 << ','
+          << csv_number(mode.frequency_hz()) << ',' << csv_number(mode.growth_rate()) << ','
+          << csv_number(mode.damping_ratio()) << ',' << csv_number(step.mac[j]) << ','
+          << (step.stable ? 1 : 0);
+      if (sensors) {
+        const bool followed = static_cast<int>(j) == args.mode - 1 && phases[i];
+        csv << ',' << (followed ? csv_number(phases[i]->exact) : "") << ','
+            << (followed ? csv_number(phases[i]->time_lag) : "");
+      }
+      csv << '\n';
+    }
+    json entry{{"mass_flow_kg_s", step.mass_flow},
+               {"stable", step.stable},
+               {"max_growth_rate_1_s", step.max_growth_rate},
+               {"modes", modes}};
+    if (!by_flow)
+      entry["fluid_density_kg_m3"] = densities[i];
+    if (phases[i]) {
+      entry["phase_difference_rad"] = phases[i]->exact;
+      entry["time_lag_s"] = phases[i]->time_lag;
+    }
+    steps.push_back(entry);
+  }
+  json critical = nullptr;
+  if (sweep.critical) {
+    critical = {
+        {"kind", sweep.critical->kind == cmfm::CriticalFlow::Kind::divergence ? "divergence" : "flutter"},
+        {"mass_flow_kg_s", sweep.critical->mass_flow},
+        {"frequency_hz", sweep.critical->frequency_hz},
+        {"bisection_steps", sweep.critical->bisection_steps}};
+  } else if (!by_flow) {
+    // A density sweep runs at one flow: report the first unstable density, without bisection.
+    for (std::size_t i = 0; i < sweep.steps.size() && critical.is_null(); ++i) {
+      if (!sweep.steps[i].stable)
+        critical = {{"kind", "unstable"}, {"fluid_density_kg_m3", densities[i]}};
+    }
+  }
+  if (!args.csv.empty())
+    cmfm::write_file_atomically(args.csv, csv.str());
+
+  if (common.json) {
+    std::cout << json{{"model", common.model_path},
+                      {"sweep", by_flow ? "mass_flow" : "fluid_density"},
+                      {"pressure_pa", pressure},
+                      {"steps", steps},
+                      {"critical", critical}}
+                     .dump(2)
+              << "\n";
+    return 0;
+  }
+  std::printf("%s: %zu steps over %s\n", common.model_path.c_str(), sweep.steps.size(),
+              by_flow ? "mass flow" : "fluid density");
+  std::printf("%5s %14s %6s", "step", by_flow ? "Phi [kg/s]" : "rho_f [kg/m3]", "stable");
+  for (std::size_t j = 0; j < sweep.steps.front().modes.size(); ++j)
+    std::printf("   f%-2zu [Hz]", j + 1);
+  std::printf("\n");
+  for (std::size_t i = 0; i < sweep.steps.size(); ++i) {
+    const auto& step = sweep.steps[i];
+    std::printf("%5zu %14.6g %6s", i + 1, by_flow ? step.mass_flow : densities[i],
+                step.stable ? "yes" : "NO");
+    for (const auto& mode : step.modes)
+      std::printf(" %10.4f", mode.frequency_hz());
+    std::printf("\n");
+  }
+  if (sweep.critical) {
+    std::printf("critical: %s at %.9g kg/s%s\n",
+                sweep.critical->kind == cmfm::CriticalFlow::Kind::divergence ? "divergence" : "flutter",
+                sweep.critical->mass_flow,
+                sweep.critical->kind == cmfm::CriticalFlow::Kind::flutter
+                    ? (" (" + std::to_string(sweep.critical->frequency_hz) + " Hz)").c_str()
+                    : "");
+  } else {
+    std::printf("critical: none in the swept range\n");
+  }
+  if (!args.csv.empty())
+    std::printf("wrote %s\n", args.csv.c_str());
+  return 0;
+}
+
+}  // namespace cli

@@ -1,0 +1,43 @@
+// cmfm coriolis and cmfm sweep: the quadratic eigenproblem, the sensors' phase difference and
+// sweeps over mass flow and fluid density (issue 4; docs/cli.md).
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "cli_support.hpp"
+
+namespace cli {
+
+/// How the projection basis is built (both commands).
+struct BasisArgs {
+  int modes = 0;               ///< undamped modes in the basis (0: max(20, 2 x the modes asked for))
+  int correction = 0;          ///< static-correction vectors K^-1 C1 v_i for the first N modes
+  bool modal_damping = false;  ///< add the file's modal damping (Q or zeta) to every basis mode
+};
+
+struct CoriolisArgs {
+  int mode = 1;                       ///< 1-based index of the actuation mode
+  std::string sensors;                ///< "s1,s2": two outputs of the model
+  std::optional<double> flow;         ///< default: the operating point
+  int count = 6;                      ///< complex modes listed
+  std::string method = "projection";  ///< projection | sparse | both
+  std::string reduced_directory;      ///< write the reduced matrices here (MatrixMarket + JSON)
+  BasisArgs basis;
+};
+
+struct SweepArgs {
+  std::string flow_range;     ///< "A:B:N" [kg/s]
+  std::string density_range;  ///< "A:B:N" [kg/m^3]
+  std::string fluid;          ///< the fluid whose density is swept (default: every fluid)
+  int count = 6;
+  int mode = 0;  ///< with sensors: also the phase difference of this mode per step
+  std::string sensors;
+  std::string csv;  ///< write the steps as CSV (one row per mode per step)
+  BasisArgs basis;
+};
+
+int run_coriolis(const Common& common, const CoriolisArgs& args);
+int run_sweep(const Common& common, const SweepArgs& args);
+
+}  // namespace cli

@@ -1,0 +1,63 @@
+// cmfm/phase_difference.hpp: what two displacement sensors see of a Coriolis mode (thesis
+// §2.3.2, Eq. 2.14-2.20; App. B, Eq. B.19-B.33).
+//
+// A tube oscillating in an actuation mode v (v^T M v = 1) gives the sensors the complex
+// amplitudes s1 = g1 v and s2 = g2 v (g: the sensors' rows on the free DOFs). The flow rotates
+// their phases apart by
+//   exact:                  dphi = arg(s1) - arg(s2)  (+ pi when the sensors are in antiphase,
+//                                   as on either side of a twist axis), wrapped to (-pi, pi]
+//   Eq. 2.14, first step:   Im(s1)/Re(s1) - Im(s2)/Re(s2)              (arctan x ~ x)
+//   Eq. 2.17 / B.20:        2 Im(y_cor) / Re(y_act),  y_act, y_cor the differential and common
+//                           mode (s1 -+ s2)/2 for antiphase sensors, the other way round for
+//                           sensors in phase (App. B's translational actuation mode)
+// and the time lag dt = dphi / omega; the sensitivities are dphi / Phi and dt / Phi.
+#pragma once
+
+#include <Eigen/Core>
+#include <complex>
+#include <vector>
+
+#include "cmfm/assembly.hpp"
+#include "cmfm/coriolis_modes.hpp"
+
+namespace cmfm {
+
+/// A mode as the sensors see it. A degenerate eigenvalue (a straight round tube bends alike in
+/// two planes) has a whole space of modes; only the combination the sensors see has a phase.
+struct ObservedMode {
+  CoriolisMode mode;     ///< the mode, or within a degenerate cluster the combination seen most
+  int multiplicity = 1;  ///< modes with the same eigenvalue (to the tolerance)
+  /// Within a cluster: the second singular value of the sensors' response to the cluster over
+  /// the first. Near 0: one combination is seen and the phase is well defined; large: the
+  /// sensors see two independent combinations and the phase depends on the excitation.
+  double second_combination_ratio = 0.0;
+};
+
+/// Picks modes[index], or the combination of its degenerate cluster (eigenvalues within
+/// `degeneracy_tolerance` relative) that maximises |g1 v|^2 + |g2 v|^2, renormalised
+/// v^T M v = 1. Throws InputError for an index out of range or rows of the wrong length.
+ObservedMode observe_mode(const std::vector<CoriolisMode>& modes, int index,
+                          const Eigen::RowVectorXd& first_sensor, const Eigen::RowVectorXd& second_sensor,
+                          const SparseMatrix& mass, double degeneracy_tolerance = 1e-8);
+
+struct PhaseDifference {
+  std::complex<double> first, second;      ///< s1, s2 [m per unit modal amplitude]
+  std::complex<double> actuation;          ///< y_act
+  std::complex<double> coriolis;           ///< y_cor
+  bool antiphase = false;                  ///< Re(s1) Re(s2) < 0: the pi of Eq. 2.14 is added
+  double exact = 0.0;                      ///< dphi [rad]
+  double ratio_approximation = 0.0;        ///< Eq. 2.14 first approximation [rad]
+  double common_mode_approximation = 0.0;  ///< Eq. 2.17 / B.20 [rad]
+  double time_lag = 0.0;                   ///< dt = dphi / omega [s]
+  /// dphi / Phi [rad s/kg] and dt / Phi [s^2/kg = s per kg/s]; NaN at zero flow.
+  double sensitivity = 0.0;
+  double time_lag_sensitivity = 0.0;
+};
+
+/// The phase difference of a mode between two sensors at mass flow Phi. Throws InputError when a
+/// sensor does not see the mode at all (s1 or s2 zero to round-off: the phase is undefined) or
+/// the mode has no frequency (omega = 0).
+PhaseDifference phase_difference(const CoriolisMode& mode, const Eigen::RowVectorXd& first_sensor,
+                                 const Eigen::RowVectorXd& second_sensor, double mass_flow);
+
+}  // namespace cmfm

@@ -1,0 +1,48 @@
+// cmfm/reduced_model.hpp: projection of a System on a mass-orthonormal basis (thesis Eq. 2.4,
+// 2.9-2.11, 2.26).
+//
+// With q = V z and V^T M V = I:
+//   z'' + (D_red + Phi C_red) z' + (K_red + Phi^2 N2_red + p Np_red) z = V^T f - F_dis a0 - ...
+// where C_red = V^T C1 V is per kg/s (skew-symmetric between fixed ends), N2_red per (kg/s)^2,
+// Np_red per Pa, and F_dis = V^T (M11 R + M12) couples the casing accelerations a0 (3
+// translations, 3 rotations about the casing reference point) into the modes (DESIGN.md, "Casing
+// and base excitation"; the thesis' V^T M12 in its absolute coordinates).
+#pragma once
+
+#include <Eigen/Core>
+
+#include "cmfm/assembly.hpp"
+#include "cmfm/modal.hpp"
+#include "cmfm/progress.hpp"
+
+namespace cmfm {
+
+struct ReducedModel {
+  Eigen::MatrixXd basis;               ///< V (n x m), V^T M V = I
+  Eigen::MatrixXd stiffness;           ///< K_red = V^T K V (diag(omega_i^2) for undamped modes)
+  Eigen::MatrixXd damping;             ///< D_red = V^T D V (Rayleigh and dampers; no modal damping)
+  Eigen::MatrixXd coriolis;            ///< C_red = V^T C1 V per kg/s
+  Eigen::MatrixXd flow_stiffness;      ///< N2_red = V^T N2 V per (kg/s)^2
+  Eigen::MatrixXd pressure_stiffness;  ///< Np_red = V^T Np V per Pa
+  Eigen::Matrix<double, Eigen::Dynamic, 6> casing_inertia;   ///< F_dis = V^T (M11 R + M12) [kg, kg m]
+  Eigen::Matrix<double, Eigen::Dynamic, 6> casing_coriolis;  ///< V^T (C1 R + C1_12) per kg/s
+
+  Eigen::Index size() const { return basis.cols(); }
+  /// K_red + Phi^2 N2_red + p Np_red.
+  Eigen::MatrixXd operating_stiffness(double mass_flow, double pressure) const;
+};
+
+/// Projects the system on `basis` (n x m, columns M-orthonormal: V^T M V = I to round-off).
+/// Throws InputError when the basis has the wrong number of rows or is not M-orthonormal to 1e-8.
+ReducedModel reduce(const System& system, const Eigen::MatrixXd& basis);
+
+/// The undamped modes plus static-correction vectors for the Coriolis force (Craig-Bampton-like
+/// residual vectors): w_i = K^-1 C1 v_i for the first `corrected` modes, the exact first-order
+/// shape of the Coriolis distortion that modal truncation leaves out. The augmented basis is
+/// M-orthonormalised and rotated (Rayleigh-Ritz) so that V^T M V = I and V^T K V is diagonal;
+/// vectors that add nothing (within 1e-10) are dropped. Throws NumericalError when K is singular
+/// (a free-floating model: correction needs a supported one).
+Eigen::MatrixXd coriolis_corrected_basis(const System& system, const ModalBasis& modes, int corrected,
+                                         const ProgressCallback& progress = {});
+
+}  // namespace cmfm
