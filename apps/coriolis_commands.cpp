@@ -281,7 +281,7 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
     progress.stage("solving for the target frequency");
     const cmfm::ModalBasis targets = cmfm::undamped_modes(system, undamped, progress.callback());
     options.target_hz = targets.frequency_hz(std::min(index, targets.count() - 1));
-    options.count = std::min<int>(count, static_cast<int>(system.size()) - 2);
+    options.count = std::min<int>(count, static_cast<int>(system.size()) - 1);
     progress.stage("solving the quadratic eigenproblem (sparse)");
     // The sparse solve returns the modes nearest the target: mode k is the one nearest the k-th
     // undamped frequency.

@@ -69,9 +69,10 @@
 #   w1 = sqrt(2k/(m + rho_f A_f L))                  = 249.41821 rad/s   f1 = 39.696142 Hz
 #   w2 = sqrt((k Lk^2/2)/(J + rho_f A_f L^3/12))     = 546.48635 rad/s   f2 = 86.976004 Hz
 #   alpha = w2/w1 = sqrt(3) Lk/L = 2.191044
-# `cmfm modes --flow 0` gives 39.696133 and 86.975948 Hz: -2.1e-7 and -6.4e-7. That difference
-# is the water in the two closure stubs, (26/35) rho_f A_f l_c = 1.46e-10 kg on the tube ends;
-# with it in the formulas (mass + 1.46e-10, inertia + 1.46e-10 L^2/4) the match is 1e-12.
+# With stubs of l_c = 1e-6 m, `cmfm modes --flow 0` gave -2.1e-7 and -6.4e-7 from these: the water
+# in the two closure stubs, (26/35) rho_f A_f l_c = 1.46e-10 kg on the tube ends (with it in the
+# formulas the match was 1e-12). The stubs are now 1e-9 m long, which scales that error to 2e-10
+# and 6e-10, inside the 1e-9 that issue 4 asks of Eq. B.13.
 #
 # Flow sensitivity for these values (App. B.3), at the operating point Phi_m = 1e-5 kg/s (36 g/h):
 #   translational actuation (B.23, B.26, B.27): dphi1 = 1.85730e-4 rad, dt1 = dphi1/w1 = 7.44654e-7 s
@@ -92,7 +93,7 @@ parameters:
   Lk: 0.253          # distance between the springs [m]
   r: 0.05            # sensors at x = +-r [m]
   r_act: L/2         # actuators at x = +-r_act [m]
-  l_c: 1e-6          # length of the two flow-closure stubs [m]
+  l_c: 1e-9          # length of the two flow-closure stubs [m]
 
 materials:
   tube_wall: {E: 193e9, nu: 0.3, density: rho_s}     # E is irrelevant: the tube is rigid
@@ -100,9 +101,9 @@ materials:
 
 sections:
   tube: {outer_diameter: D, wall: t}
-  # closure stub: axially stiff (E A / l_c = 2e8 N/m), no bending or torsional stiffness to speak
-  # of (12 E I / l_c^3 = 2e-12 N/m, G J / l_c = 8e-26 N m), the tube's bore.
-  stub: {area: 1e-9, Iy: 1e-42, Iz: 1e-42, J: 1e-42, bore_area: pi*(D - 2*t)^2/4}
+  # closure stub: axially stiff (E A / l_c = 2e11 N/m), no bending or torsional stiffness to speak
+  # of (12 E I / l_c^3 = 2.4e-13 N/m, G J / l_c = 8e-32 N m), the tube's bore.
+  stub: {area: 1e-9, Iy: 1e-52, Iz: 1e-52, J: 1e-52, bore_area: pi*(D - 2*t)^2/4}
 
 fluids:
   water: {density: rho_f, pressure: 0}

@@ -556,3 +556,176 @@ def test_progress_on_a_terminal(cmfm):
     assert "undamped modes" in out.decode()
     assert "[cmfm] assembling" in err and "[cmfm] solving for 4 modes: eigensolver, 1 solves" in err, err
     assert err.endswith("\r\033[K"), repr(err[-40:])
+
+
+# ---------------------------------------------------------------------------------------------
+# Coriolis modes and sweeps (issue 4)
+# ---------------------------------------------------------------------------------------------
+
+TWO_DOF = ROOT / "examples" / "two_dof.yaml"
+WINDOW = ROOT / "examples" / "window_cmfm.yaml"
+
+
+def two_dof_closed_form():
+    """Thesis App. B, Eq. B.13, B.23, B.27, B.30, B.32 from the parameters printed in the file."""
+    import yaml
+    p = yaml.safe_load(TWO_DOF.read_text())["parameters"]
+    L, D, t, k, Lk, r = p["L"], p["D"], p["t"], p["k"], p["Lk"], p["r"]
+    m = p["rho_s"] * math.pi / 4 * (D**2 - (D - 2 * t)**2) * L
+    fluid = p["rho_f"] * math.pi / 4 * (D - 2 * t)**2 * L  # rho_f A_f L
+    J = m * L**2 / 12
+    w1 = math.sqrt(2 * k / (m + fluid))
+    w2 = math.sqrt(0.5 * k * Lk**2 / (J + fluid * L**2 / 12))
+    phi = 1e-5  # the file's operating point
+    dphi1 = 2 * r * L / (J + fluid * L**2 / 12) * w1 / (w2**2 - w1**2) * phi
+    dphi2 = 2 * L / (r * (m + fluid)) * w2 / (w2**2 - w1**2) * phi
+    return w1, w2, dphi1, dphi1 / w1, dphi2, dphi2 / w2
+
+
+@pytest.mark.parametrize("mode", [1, 2])
+def test_coriolis_two_dof_matches_appendix_b(cmfm, mode):
+    w1, w2, dphi1, dt1, dphi2, dt2 = two_dof_closed_form()
+    status, out, err = run(cmfm, "coriolis", TWO_DOF, "--mode", mode, "--sensors", "s1,s2", "--method", "both", "--json")
+    assert status == 0, err
+    doc = json.loads(out)
+    for key in ["modes", "phase_difference_rad", "time_lag_s", "sensitivity_s_per_kg_s", "sparse"]:
+        assert key in doc, key
+    # Frequencies at zero flow (B.13 is the no-flow condition; at 1e-5 kg/s the centrifugal term,
+    # which App. B leaves out, moves them by 2e-8): exact for this model up to the water in the
+    # 1e-9 m flow-closure stubs (2e-10 and 6e-10, see the file).
+    status, out0, err = run(cmfm, "coriolis", TWO_DOF, "--mode", mode, "--sensors", "s1,s2", "--method", "both",
+                            "--flow", "0", "--json")
+    assert status == 0, err
+    at_rest = json.loads(out0)
+    for modes in (at_rest["modes"], at_rest["sparse"]["modes"]):
+        assert modes[0]["frequency_hz"] == pytest.approx(w1 / (2 * math.pi), rel=1e-9)
+        assert modes[1]["frequency_hz"] == pytest.approx(w2 / (2 * math.pi), rel=1e-9)
+    # Eq. B.23/B.30 are first order in Phi; at 1e-5 kg/s the neglected terms are ~ dphi^2 ~ 1e-7.
+    dphi, dt = (dphi1, dt1) if mode == 1 else (dphi2, dt2)
+    assert doc["antiphase"] == (mode == 2)
+    for result in (doc, doc["sparse"]):
+        assert result["phase_difference_rad"] == pytest.approx(dphi, rel=1e-4)
+        assert result["time_lag_s"] == pytest.approx(dt, rel=1e-4)
+        assert result["sensitivity_s_per_kg_s"] == pytest.approx(dt / 1e-5, rel=1e-4)
+
+
+def test_coriolis_window_projection_agrees_with_sparse(cmfm):
+    status, out, err = run(cmfm, "coriolis", WINDOW, "--mode", "3", "--sensors", "s1,s2", "--flow", "1e-5",
+                           "--method", "both", "--correction", "10", "--json")
+    assert status == 0, err
+    doc = json.loads(out)
+    assert doc["basis"] == {"undamped_modes": 20, "correction_vectors": 10, "size": 30}
+    # Issue 4: 1e-6 on frequencies and 1e-4 on the time lag.
+    assert doc["sparse"]["frequency_relative_difference"] < 1e-6
+    assert doc["sparse"]["time_lag_relative_difference"] < 1e-4
+    assert doc["antiphase"] is True and doc["time_lag_s"] > 0
+    # Eq. 2.18-2.19: y_act sees the twist mode (3), y_cor the swing mode (1), not each other.
+    act, cor = np.abs(doc["participation"]["y_act"]), np.abs(doc["participation"]["y_cor"])
+    assert act[2] > 1e3 * act[0] and cor[0] > 1e3 * cor[2]
+
+
+def test_coriolis_zero_flow_reports_the_small_flow_sensitivity(cmfm):
+    """At zero flow the phase difference is zero and the sensitivity comes from a probe flow."""
+    status, out, err = run(cmfm, "coriolis", WINDOW, "--mode", "3", "--sensors", "s1,s2", "--json")
+    assert status == 0, err
+    doc = json.loads(out)
+    assert abs(doc["phase_difference_rad"]) < 1e-12
+    status, out2, err = run(cmfm, "coriolis", WINDOW, "--mode", "3", "--sensors", "s1,s2", "--flow", "1e-6", "--json")
+    probe = json.loads(out2)
+    assert doc["sensitivity_flow_kg_s"] == 1e-6
+    assert doc["sensitivity_s_per_kg_s"] == pytest.approx(probe["time_lag_s"] / 1e-6, rel=1e-9)
+
+
+def test_coriolis_reduced_export(cmfm, tmp_path):
+    import scipy.io
+    directory = tmp_path / "reduced"
+    status, out, err = run(cmfm, "coriolis", WINDOW, "--mode", "3", "--sensors", "s1,s2", "--reduced", directory, "--json")
+    assert status == 0, err
+    doc = json.loads(out)
+    k = np.asarray(scipy.io.mmread(directory / "K_red.mtx"))
+    c = np.asarray(scipy.io.mmread(directory / "C_red.mtx"))
+    f_dis = np.asarray(scipy.io.mmread(directory / "F_dis.mtx"))
+    basis = np.asarray(scipy.io.mmread(directory / "V.mtx"))
+    assert k.shape == c.shape == (20, 20) and f_dis.shape == (20, 6) and basis.shape[1] == 20
+    # K_red = diag(omega_i^2) (Eq. 2.10) with the frequencies of `cmfm modes`.
+    status, out, err = run(cmfm, "modes", WINDOW, "--count", "3", "--json")
+    modes = json.loads(out)["modes"]
+    # To 1e-7: both the Ritz values and V^T K V carry a round-off of eps max(K_jj / M_jj) ~ 2e-3
+    # rad^2/s^2 in this finely meshed 0.7 mm tube, 3e-8 of omega_1^2.
+    assert np.allclose(np.sqrt(np.diag(k)[:3]) / (2 * math.pi), [m["frequency_hz"] for m in modes], rtol=1e-7)
+    assert np.abs(k - np.diag(np.diag(k))).max() < 1e-8 * np.abs(k).max()
+    # C_red skew-symmetric between clamped ends (Eq. 2.11).
+    assert np.abs(c + c.T).max() < 1e-10 * np.abs(c).max()
+    reduced = json.loads((directory / "reduced.json").read_text())
+    assert np.allclose(np.array(reduced["C_red"]), c, rtol=0, atol=1e-15 * np.abs(c).max())
+    assert not list(directory.glob("*.partial"))
+
+
+def straight_pipe_critical_flow():
+    """u = 2 pi for a clamped-clamped pipe: Phi_cr = 2 pi sqrt(E I rho_f A_f) / L."""
+    D, t, L = 10e-3, 1e-3, 1.0
+    EI = 200e9 * math.pi / 64 * (D**4 - (D - 2 * t)**4)
+    rho_a = 1000 * math.pi / 4 * (D - 2 * t)**2
+    return 2 * math.pi * math.sqrt(EI * rho_a) / L
+
+
+def test_sweep_finds_the_divergence_of_a_clamped_pipe(cmfm, tmp_path):
+    csv = tmp_path / "campbell.csv"
+    status, out, err = run(cmfm, "sweep", EXAMPLE, "--flow", "0:14:8", "--count", "4", "--csv", csv, "--json")
+    assert status == 0, err
+    doc = json.loads(out)
+    assert doc["critical"]["kind"] == "divergence"
+    # Issue 4 asks for 0.5 %; the 20-element pipe is within 1e-4 of the continuum (test_fluid).
+    assert doc["critical"]["mass_flow_kg_s"] == pytest.approx(straight_pipe_critical_flow(), rel=5e-3)
+    assert [s["stable"] for s in doc["steps"]] == [True] * 6 + [False] * 2
+    rows = csv.read_text().splitlines()
+    assert rows[0].startswith("step,mass_flow_kg_s,track,frequency_hz,growth_rate_1_s")
+    assert len(rows) == 1 + 8 * 4
+    # The first mode falls with flow (Paidoussis: the centrifugal term softens a straight pipe).
+    first = [s["modes"][0]["frequency_hz"] for s in doc["steps"][:6]]
+    assert all(a > b for a, b in zip(first, first[1:]))
+
+
+def test_sweep_table_reports_no_critical_flow_below_it(cmfm):
+    status, out, err = run(cmfm, "sweep", EXAMPLE, "--flow", "0:5:3", "--count", "2")
+    assert status == 0, err
+    assert "critical: none in the swept range" in out
+
+
+def test_sweep_over_density_follows_the_time_lag(cmfm):
+    status, out, err = run(cmfm, "sweep", WINDOW, "--density", "1.2:998:3", "--set", "h_el=4e-3", "--count", "3",
+                           "--mode", "3", "--sensors", "s1,s2", "--json")
+    assert status == 0, err
+    doc = json.loads(out)
+    densities = [s["fluid_density_kg_m3"] for s in doc["steps"]]
+    assert densities == pytest.approx([1.2, 499.6, 998])
+    # Water lowers every frequency (fluid mass); the window's flow is zero, so no phase difference.
+    f3 = [s["modes"][2]["frequency_hz"] for s in doc["steps"]]
+    assert f3[0] > f3[1] > f3[2]
+    assert doc["critical"] is None
+
+
+@pytest.mark.parametrize("args, expected", [
+    (["coriolis", WINDOW, "--mode", "3", "--sensors", "s1"], "two output names"),
+    (["coriolis", WINDOW, "--mode", "3", "--sensors", "s1,s3"], "did you mean 's1'"),
+    (["coriolis", WINDOW, "--mode", "3", "--sensors", "s1,s2", "--method", "fast"], "use projection, sparse or both"),
+    (["coriolis", WINDOW, "--mode", "0", "--sensors", "s1,s2"], "must be at least 1"),
+    (["coriolis", WINDOW, "--mode", "2", "--sensors", "s1,s2"], "a sensor does not see this mode"),
+    (["coriolis", EXAMPLE, "--mode", "1", "--sensors", "middle_y,middle_y", "--modal-damping"], "has no damping"),
+    (["sweep", EXAMPLE, "--flow", "0:1"], "START:STOP:COUNT"),
+    (["sweep", EXAMPLE, "--flow", "0:1:2.5"], "whole number"),
+    (["sweep", EXAMPLE, "--flow", "0:1:5", "--density", "1:2:3"], "exactly one of --flow and --density"),
+    (["sweep", EXAMPLE], "exactly one of --flow and --density"),
+    (["sweep", EXAMPLE, "--density", "1:2:3", "--fluid", "oil"], "is not a fluid of the model"),
+    (["sweep", EXAMPLE, "--density", "-1:2:3"], "density"),
+])
+def test_coriolis_and_sweep_bad_arguments(cmfm, args, expected):
+    status, out, err = run(cmfm, *args)
+    assert_bad_input(status, out, err, [expected])
+
+
+def test_sweep_csv_into_a_missing_directory_leaves_nothing(cmfm, tmp_path):
+    target = tmp_path / "missing" / "sweep.csv"
+    status, out, err = run(cmfm, "sweep", EXAMPLE, "--flow", "0:5:3", "--csv", target)
+    assert status == 2 and "could not be written" in err, err
+    assert not (tmp_path / "missing").exists()

@@ -255,8 +255,8 @@ std::vector<CoriolisMode> coriolis_modes_sparse(const System& system, const Oper
                                                 const CoriolisModeOptions& options,
                                                 const ProgressCallback& progress) {
   const Eigen::Index n = static_cast<Eigen::Index>(system.size());
-  // Spectra needs nev <= 2n - 2 for the 2n x 2n operator; both members of each pair count.
-  check_options(conditions, options, std::max<Eigen::Index>(0, n - 2), "coriolis modes (sparse)");
+  // Spectra needs nev <= 2n - 2 for the 2n x 2n operator, and both members of a pair count.
+  check_options(conditions, options, std::max<Eigen::Index>(0, n - 1), "coriolis modes (sparse)");
   if (options.modal_damping_ratio != 0) {
     throw InputError(
         "coriolis modes (sparse)", "modal damping exists only in a reduced model",
