@@ -40,6 +40,7 @@ Reduced reduce_model(const cmfm::System& system, double pressure, const BasisArg
   cmfm::ModalOptions options;
   options.count = std::min(available, args.modes > 0 ? args.modes : std::max(20, 2 * wanted));
   options.pressure = pressure;
+  options.coriolis_correction = args.correction;
   progress.stage("solving for " + std::to_string(options.count) + " undamped modes");
   Reduced out;
   out.modes = cmfm::undamped_modes(system, options, progress.callback());
@@ -400,13 +401,38 @@ int run_sweep(const Common& common, const SweepArgs& args) {
   options.modes.count = std::max(args.count, args.mode);
   options.modes.modal_damping_ratio = modal_damping_ratio(file, args.basis);
 
+  // The followed mode's phase difference, in modal coordinates: a sensor reads g V z, and
+  // V^T M V = I makes the identity the mass of z.
+  const int followed = args.mode - 1;
+  auto modal_phase = [&](const std::vector<cmfm::CoriolisMode>& modes, const cmfm::ReducedModel& reduced,
+                         double flow) -> std::optional<cmfm::PhaseDifference> {
+    if (!sensors || followed >= static_cast<int>(modes.size()))
+      return std::nullopt;
+    std::vector<cmfm::CoriolisMode> in_modal = modes;
+    for (cmfm::CoriolisMode& mode : in_modal)
+      mode.shape = mode.modal;
+    const Eigen::RowVectorXd first = sensors->rows[0] * reduced.basis,
+                             second = sensors->rows[1] * reduced.basis;
+    cmfm::SparseMatrix identity(reduced.size(), reduced.size());
+    identity.setIdentity();
+    try {
+      const cmfm::ObservedMode observed = cmfm::observe_mode(in_modal, followed, first, second, identity);
+      return cmfm::phase_difference(observed.mode, first, second, flow);
+    } catch (const cmfm::InputError&) {
+      return std::nullopt;  // the sensors do not see the mode at this step (it has become real, say)
+    }
+  };
+
   cmfm::FlowSweep sweep;
   std::vector<double> densities;
+  std::vector<std::optional<cmfm::PhaseDifference>> phases;
   if (by_flow) {
     const Reduced reduced = reduce_model(system, pressure, args.basis, options.modes.count, progress);
     options.modes.count = std::min<int>(options.modes.count, static_cast<int>(2 * reduced.model.size()));
     progress.stage("sweeping " + std::to_string(values.size()) + " flows");
     sweep = cmfm::sweep_flow(reduced.model, values, pressure, options);
+    for (const cmfm::FlowSweepStep& step : sweep.steps)
+      phases.push_back(modal_phase(step.modes, reduced.model, step.mass_flow));
   } else {
     // Every step re-assembles: the fluid mass is in M and N2 scales with 1 / rho_f.
     std::vector<std::size_t> swept;
@@ -427,12 +453,15 @@ int run_sweep(const Common& common, const SweepArgs& args) {
       cmfm::SweepOptions step_options = options;
       step_options.modes.count =
           std::min<int>(options.modes.count, static_cast<int>(2 * reduced.model.size()));
-      cmfm::FlowSweep one =
-          cmfm::sweep_flow(reduced.model, {file.operating_point.mass_flow}, pressure, step_options);
+      const double flow = file.operating_point.mass_flow;
+      cmfm::FlowSweep one = cmfm::sweep_flow(reduced.model, {flow}, pressure, step_options);
       cmfm::FlowSweepStep step = std::move(one.steps.front());
+      phases.push_back(modal_phase(step.modes, reduced.model, flow));
       // Different bases per step: track on the full shapes.
-      for (cmfm::CoriolisMode& mode : step.modes)
+      for (cmfm::CoriolisMode& mode : step.modes) {
+        mode.shape = reduced.model.basis.cast<std::complex<double>>() * mode.modal;
         mode.modal.resize(0);
+      }
       if (!sweep.steps.empty())
         step.mac = cmfm::track_modes(sweep.steps.back().modes, step.modes);
       sweep.steps.push_back(std::move(step));
@@ -440,24 +469,6 @@ int run_sweep(const Common& common, const SweepArgs& args) {
     }
   }
   progress.stage("done");
-
-  // Phase difference of the followed mode (its tracked position) at every step.
-  std::vector<std::optional<cmfm::PhaseDifference>> phases(sweep.steps.size());
-  if (sensors) {
-    for (std::size_t i = 0; i < sweep.steps.size(); ++i) {
-      const auto& step = sweep.steps[i];
-      const int index = args.mode - 1;
-      if (index >= static_cast<int>(step.modes.size()))
-        continue;
-      try {
-        const cmfm::ObservedMode observed =
-            cmfm::observe_mode(step.modes, index, sensors->rows[0], sensors->rows[1], system.mass.free);
-        phases[i] = cmfm::phase_difference(observed.mode, sensors->rows[0], sensors->rows[1], step.mass_flow);
-      } catch (const cmfm::InputError&) {
-        // The sensors do not see the mode at this step (it has become real, say): no phase.
-      }
-    }
-  }
 
   json steps = json::array();
   std::ostringstream csv;

@@ -10,3 +10,8 @@ target_compile_options(cmfm_bench PRIVATE -Wall -Wextra -Wpedantic -Werror)
 add_executable(load_bench load_bench.cpp)
 target_link_libraries(load_bench PRIVATE cmfm::cmfm)
 target_compile_options(load_bench PRIVATE -Wall -Wextra -Wpedantic -Werror)
+
+# Coriolis modes against undamped modes, the sparse check and a 100-step flow sweep (issue 4).
+add_executable(coriolis_bench coriolis_bench.cpp)
+target_link_libraries(coriolis_bench PRIVATE cmfm::cmfm)
+target_compile_options(coriolis_bench PRIVATE -Wall -Wextra -Wpedantic -Werror)

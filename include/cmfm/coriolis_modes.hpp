@@ -40,11 +40,14 @@ struct CoriolisModeOptions {
   double modal_damping_ratio = 0.0;
   double tolerance = 1e-12;   ///< sparse solver: relative tolerance of the Ritz values
   int max_iterations = 1000;  ///< sparse solver: Arnoldi restarts
+  /// Projection: also form the full shapes v = V z (n entries per mode). Off, a mode carries
+  /// its modal coordinates z only (sweeps: the sensors' rows can be projected instead, g V).
+  bool shapes = true;
 };
 
 struct CoriolisMode {
   std::complex<double> eigenvalue;  ///< s [rad/s]: Re s = growth rate, Im s = omega
-  Eigen::VectorXcd shape;           ///< v on the free DOFs, v^T M v = 1
+  Eigen::VectorXcd shape;           ///< v on the free DOFs, v^T M v = 1 (empty if not asked for)
   Eigen::VectorXcd modal;           ///< z (projection only: v = V z), empty for the sparse solver
   double residual = 0.0;            ///< ||Q(s) v|| / (||K v|| + |s| ||(C + D) v|| + |s|^2 ||M v||)
 

@@ -36,9 +36,11 @@ struct CriticalFlow {
 
 struct FlowSweepStep {
   double mass_flow = 0.0;
-  std::vector<CoriolisMode> modes;  ///< in tracked order: modes[j] continues modes[j] of the step before
-  std::vector<double> mac;          ///< MAC with the previous step's mode (1 for the first step)
-  double max_growth_rate = 0.0;     ///< max Re s over the whole reduced problem [1/s]
+  /// In tracked order: modes[j] continues modes[j] of the step before. Modal coordinates z only
+  /// (shape empty): v = reduced.basis * z, and a sensor reads g V z.
+  std::vector<CoriolisMode> modes;
+  std::vector<double> mac;       ///< MAC with the previous step's mode (1 for the first step)
+  double max_growth_rate = 0.0;  ///< max Re s over the whole reduced problem [1/s]
   bool stable = true;
 };
 

@@ -37,13 +37,19 @@ struct ModalOptions {
   /// default_zero_eigenvalue(system).
   std::optional<double> zero_eigenvalue;
   bool check_mechanisms = true;  ///< throw MechanismError on a zero-energy mode of a supported model
+  /// Also solve (K_s - sigma M) w_i = C1 v_i for the first N modes with the eigensolver's own
+  /// factorisation: the static-correction vectors of coriolis_corrected_basis, for the price of
+  /// N solves instead of a second factorisation (ModalBasis::coriolis_correction).
+  int coriolis_correction = 0;
 };
 
 struct ModalBasis {
   Eigen::VectorXd eigenvalues;  ///< omega^2 [rad^2/s^2], ascending; negative beyond a divergence
   Eigen::MatrixXd shapes;       ///< V (n x count), V^T M V = I
-  int iterations = 0;           ///< Lanczos restarts used
-  int operations = 0;           ///< shift-invert solves used
+  /// (K_s - sigma M)^-1 C1 v_i for the first ModalOptions::coriolis_correction modes (n x N).
+  Eigen::MatrixXd coriolis_correction;
+  int iterations = 0;  ///< Lanczos restarts used
+  int operations = 0;  ///< shift-invert solves used
 
   int count() const { return static_cast<int>(eigenvalues.size()); }
   /// omega_i [rad/s]: sqrt(omega^2), or minus sqrt(-omega^2) for a negative eigenvalue.

@@ -40,8 +40,10 @@ ReducedModel reduce(const System& system, const Eigen::MatrixXd& basis);
 /// residual vectors): w_i = K^-1 C1 v_i for the first `corrected` modes, the exact first-order
 /// shape of the Coriolis distortion that modal truncation leaves out. The augmented basis is
 /// M-orthonormalised and rotated (Rayleigh-Ritz) so that V^T M V = I and V^T K V is diagonal;
-/// vectors that add nothing (within 1e-10) are dropped. Throws NumericalError when K is singular
-/// (a free-floating model: correction needs a supported one).
+/// vectors that add nothing (within 1e-10) are dropped. When `modes` carries
+/// coriolis_correction vectors (ModalOptions::coriolis_correction), they are used instead of a
+/// new factorisation of K. Throws NumericalError when K is singular (a free-floating model:
+/// correction needs a supported one).
 Eigen::MatrixXd coriolis_corrected_basis(const System& system, const ModalBasis& modes, int corrected,
                                          const ProgressCallback& progress = {});
 

@@ -170,13 +170,11 @@ std::vector<CoriolisMode> coriolis_modes(const ReducedModel& reduced, const Oper
     const Complex modal_mass = mode.modal.transpose() * mode.modal;
     if (std::abs(modal_mass) > 1e-13 * mode.modal.squaredNorm())
       mode.modal /= std::sqrt(modal_mass);
-    mode.shape = reduced.basis.cast<Complex>() * mode.modal;
+    // Sign (the shapes' sign is fixed below, from v): the largest entry of z has a positive real part.
     Eigen::Index largest = 0;
-    mode.shape.cwiseAbs().maxCoeff(&largest);
-    if (mode.shape[largest].real() < 0) {
-      mode.shape = -mode.shape;
+    mode.modal.cwiseAbs().maxCoeff(&largest);
+    if (mode.modal[largest].real() < 0)
       mode.modal = -mode.modal;
-    }
     const Complex s = mode.eigenvalue;
     const Eigen::VectorXcd kz = stiffness.cast<Complex>() * mode.modal,
                            cz = damping.cast<Complex>() * mode.modal;
@@ -184,6 +182,24 @@ std::vector<CoriolisMode> coriolis_modes(const ReducedModel& reduced, const Oper
     mode.residual =
         residual.norm() / (kz.norm() + std::abs(s) * cz.norm() + std::norm(s) * mode.modal.norm());
     modes.push_back(std::move(mode));
+  }
+  if (options.shapes && !modes.empty()) {
+    // v = V z for all modes at once, as two real products (V is real).
+    Eigen::MatrixXcd modal(m, static_cast<Eigen::Index>(modes.size()));
+    for (std::size_t j = 0; j < modes.size(); ++j)
+      modal.col(static_cast<Eigen::Index>(j)) = modes[j].modal;
+    const Eigen::MatrixXd real = reduced.basis * modal.real(), imag = reduced.basis * modal.imag();
+    for (std::size_t j = 0; j < modes.size(); ++j) {
+      const Eigen::Index c = static_cast<Eigen::Index>(j);
+      modes[j].shape = real.col(c).cast<Complex>() + Complex(0, 1) * imag.col(c).cast<Complex>();
+      // The largest entry of v has a positive real part.
+      Eigen::Index largest = 0;
+      modes[j].shape.cwiseAbs().maxCoeff(&largest);
+      if (modes[j].shape[largest].real() < 0) {
+        modes[j].shape = -modes[j].shape;
+        modes[j].modal = -modes[j].modal;
+      }
+    }
   }
   return modes;
 }

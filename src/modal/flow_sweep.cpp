@@ -96,11 +96,14 @@ FlowSweep sweep_flow(const ReducedModel& reduced, const std::vector<double>& mas
     throw InputError("flow sweep", "the growth and bisection tolerances must be positive",
                      "leave them at their defaults");
   }
+  // Modal coordinates only: n-long shapes for every mode of every step would dominate the time.
+  CoriolisModeOptions modal_only = options.modes;
+  modal_only.shapes = false;
   FlowSweep sweep;
   for (const double flow : mass_flows) {
     FlowSweepStep step;
     step.mass_flow = flow;
-    step.modes = coriolis_modes(reduced, {flow, pressure}, options.modes);
+    step.modes = coriolis_modes(reduced, {flow, pressure}, modal_only);
     step.mac = sweep.steps.empty() ? std::vector<double>(step.modes.size(), 1.0)
                                    : track_modes(sweep.steps.back().modes, step.modes);
     const Stability s = stability(reduced, flow, pressure, options);

@@ -63,20 +63,26 @@ Eigen::MatrixXd coriolis_corrected_basis(const System& system, const ModalBasis&
   }
   if (corrected == 0)
     return modes.shapes;
-  if (progress)
-    progress("static correction", 0, 0);
-  Eigen::CholmodDecomposition<SparseMatrix, Eigen::Lower> stiffness;
-  stiffness.cholmod().print = 0;
-  stiffness.compute(system.stiffness.free);
-  if (stiffness.info() != Eigen::Success) {
-    throw NumericalError("static correction",
-                         "the stiffness matrix is singular (the model floats freely or is a mechanism)",
-                         "support the model, or use the undamped modes without correction");
-  }
   const SparseMatrix& mass = system.mass.free;
-  const Eigen::MatrixXd loads = system.coriolis.free * modes.shapes.leftCols(corrected);
   Eigen::MatrixXd candidates(modes.shapes.rows(), modes.count() + corrected);
-  candidates << modes.shapes, stiffness.solve(loads);
+  if (modes.coriolis_correction.cols() >= corrected) {
+    // Solved with the eigensolver's factorisation of K - sigma M: for sigma far below omega_i^2
+    // (the default -1) the same span as K^-1 C1 v_i to O(sigma / omega^2).
+    candidates << modes.shapes, modes.coriolis_correction.leftCols(corrected);
+  } else {
+    if (progress)
+      progress("static correction", 0, 0);
+    Eigen::CholmodDecomposition<SparseMatrix, Eigen::Lower> stiffness;
+    stiffness.cholmod().print = 0;
+    stiffness.compute(system.stiffness.free);
+    if (stiffness.info() != Eigen::Success) {
+      throw NumericalError("static correction",
+                           "the stiffness matrix is singular (the model floats freely or is a mechanism)",
+                           "support the model, or use the undamped modes without correction");
+    }
+    const Eigen::MatrixXd loads = system.coriolis.free * modes.shapes.leftCols(corrected);
+    candidates << modes.shapes, stiffness.solve(loads);
+  }
 
   // M-orthonormalise (twice-is-enough Gram-Schmidt) against the modes and each other; drop what
   // is already in the span.

@@ -104,6 +104,14 @@ ModalBasis undamped_modes(const System& system, const ModalOptions& options,
     basis.shapes.col(i) /= std::sqrt(modal_mass);
   }
 
+  const int corrected = std::clamp(options.coriolis_correction, 0, basis.count());
+  if (corrected > 0) {
+    const Eigen::MatrixXd loads = system.coriolis.free * basis.shapes.leftCols(corrected);
+    basis.coriolis_correction.resize(n, corrected);
+    for (int i = 0; i < corrected; ++i)
+      op.perform_op(loads.col(i).data(), basis.coriolis_correction.col(i).data());
+  }
+
   if (options.check_mechanisms) {
     const double threshold =
         options.zero_eigenvalue ? *options.zero_eigenvalue : default_zero_eigenvalue(system);
