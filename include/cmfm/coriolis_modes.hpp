@@ -49,7 +49,11 @@ struct CoriolisMode {
   std::complex<double> eigenvalue;  ///< s [rad/s]: Re s = growth rate, Im s = omega
   Eigen::VectorXcd shape;           ///< v on the free DOFs, v^T M v = 1 (empty if not asked for)
   Eigen::VectorXcd modal;           ///< z (projection only: v = V z), empty for the sparse solver
-  double residual = 0.0;            ///< ||Q(s) v|| / (||K v|| + |s| ||(C + D) v|| + |s|^2 ||M v||)
+  /// ||Q(s) x|| / (||K x|| + |s| ||(C + D) x|| + |s|^2 ||M x||) with x = v and the full matrices
+  /// for the sparse solver, but x = z and the reduced matrices for the projection (the projected
+  /// shapes leave a full-problem residual of the truncation's size, 1e-7 on the window example).
+  /// The sparse solver's vectors converge best near the target: solve around the mode wanted.
+  double residual = 0.0;
 
   double omega() const { return eigenvalue.imag(); }                        ///< [rad/s]
   double frequency_hz() const { return eigenvalue.imag() / (2.0 * M_PI); }  ///< [Hz]
