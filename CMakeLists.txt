@@ -23,6 +23,8 @@ find_package(Spectra 1.0 REQUIRED)
 find_package(SuiteSparse REQUIRED)   # cmake/FindSuiteSparse.cmake: CHOLMOD, UMFPACK, KLU
 find_package(yaml-cpp 0.6 REQUIRED)
 find_package(muparser 2.2 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)   # MATLAB .mat files (Debian libmatio-dev)
 
 set(cmfm_warnings -Wall -Wextra -Wpedantic -Werror)
 if(CMFM_SANITIZE)
@@ -54,6 +56,7 @@ add_library(cmfm
   src/modal/coriolis_modes.cpp
   src/modal/phase_difference.cpp
   src/modal/flow_sweep.cpp
+  src/io/mat_file.cpp
   src/io/matrix_market.cpp
   src/io/tube_path.cpp
   src/io/model_file.cpp
@@ -64,7 +67,7 @@ target_include_directories(cmfm PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_options(cmfm PRIVATE ${cmfm_warnings})
 target_link_libraries(cmfm PUBLIC Eigen3::Eigen
-  PRIVATE Spectra::Spectra SuiteSparse::SuiteSparse yaml-cpp muparser::muparser)
+  PRIVATE Spectra::Spectra SuiteSparse::SuiteSparse yaml-cpp muparser::muparser PkgConfig::MATIO)
 set_target_properties(cmfm PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 POSITION_INDEPENDENT_CODE ON)
 
 # Install and package config so that consumers can write find_package(cmfm) and link cmfm::cmfm.

@@ -8,6 +8,7 @@
 #include "cmfm/elements.hpp"
 #include "cmfm/error.hpp"
 #include "cmfm/flow_sweep.hpp"
+#include "cmfm/mat_file.hpp"
 #include "cmfm/material.hpp"
 #include "cmfm/matrix_market.hpp"
 #include "cmfm/modal.hpp"
