@@ -51,6 +51,40 @@ std::pair<cmfm::ModelFile, cmfm::System> load_and_assemble(const Common& common,
   return {std::move(file), std::move(system)};
 }
 
+Reduced reduce_model(const cmfm::System& system, double pressure, const BasisArgs& args, int wanted,
+                     Progress& progress) {
+  if (args.modes < 0 || args.correction < 0) {
+    throw cmfm::InputError("--basis / --correction", "must not be negative",
+                           "give a number of modes, or 0 for the default");
+  }
+  const int available = static_cast<int>(system.size()) - 1;
+  cmfm::ModalOptions options;
+  options.count = std::min(available, args.modes > 0 ? args.modes : std::max(20, 2 * wanted));
+  options.pressure = pressure;
+  options.coriolis_correction = args.correction;
+  progress.stage("solving for " + std::to_string(options.count) + " undamped modes");
+  Reduced out;
+  out.modes = cmfm::undamped_modes(system, options, progress.callback());
+  const int corrected = std::min(args.correction, out.modes.count());
+  progress.stage("projecting");
+  const Eigen::MatrixXd basis =
+      cmfm::coriolis_corrected_basis(system, out.modes, corrected, progress.callback());
+  out.correction_vectors = static_cast<int>(basis.cols()) - out.modes.count();
+  out.model = cmfm::reduce(system, basis);
+  return out;
+}
+
+nlohmann::json matrix_json(const Eigen::MatrixXd& matrix) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < matrix.rows(); ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index j = 0; j < matrix.cols(); ++j)
+      row.push_back(matrix(i, j));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
 std::vector<double> parse_range(const std::string& option, const std::string& text) {
   const auto first = text.find(':'), second = first == std::string::npos ? first : text.find(':', first + 1);
   auto number = [&](const std::string& part, bool whole) {

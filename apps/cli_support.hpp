@@ -10,6 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "cmfm/cmfm.hpp"
 
 namespace cli {
@@ -88,6 +90,26 @@ void print_warnings(const cmfm::ModelFile& file);
 cmfm::Matrix6 rigid_mass(const cmfm::System& system);
 /// Loads the model file (printing its warnings) and assembles it.
 std::pair<cmfm::ModelFile, cmfm::System> load_and_assemble(const Common& common, Progress& progress);
+/// How the projection basis is built (coriolis, sweep).
+struct BasisArgs {
+  int modes = 0;               ///< undamped modes in the basis (0: max(20, 2 x the modes asked for))
+  int correction = 0;          ///< static-correction vectors K^-1 C1 v_i for the first N modes
+  bool modal_damping = false;  ///< add the file's modal damping (Q or zeta) to every basis mode
+};
+
+/// The undamped modes at zero flow and the operating pressure, optionally with static-correction
+/// vectors, and the model projected on them.
+struct Reduced {
+  cmfm::ModalBasis modes;
+  cmfm::ReducedModel model;
+  int correction_vectors = 0;
+};
+Reduced reduce_model(const cmfm::System& system, double pressure, const BasisArgs& args, int wanted,
+                     Progress& progress);
+
+/// A matrix as JSON rows [[a11, a12, ...], ...].
+nlohmann::json matrix_json(const Eigen::MatrixXd& matrix);
+
 /// "A:B:N": N values from A to B inclusive, evenly spaced. Throws InputError naming the option.
 std::vector<double> parse_range(const std::string& option, const std::string& text);
 

@@ -5,6 +5,9 @@
 //   cmfm export MODEL --matrices DIR [--format mtx] [--json]
 //   cmfm coriolis MODEL --mode K --sensors S1,S2 [--flow PHI] [--method projection|sparse|both]
 //   cmfm sweep MODEL --flow A:B:N | --density A:B:N [--csv FILE] [--json]
+//   cmfm statespace MODEL --inputs ... --outputs ... [--modes N] [--damping Q=1000] -o FILE.mat|.json
+//   cmfm frf MODEL --in NAME --out NAME --f A:B:N [--method reduced|full|both] [--csv FILE]
+//   cmfm percussion MODEL [--mode K] [--axis x] [--direction z]
 //
 // Exit status: 0 success, 2 bad input (with file:line:column), 1 numerical failure.
 #include <unistd.h>
@@ -22,6 +25,7 @@
 #include "cli_support.hpp"
 #include "cmfm/cmfm.hpp"
 #include "coriolis_commands.hpp"
+#include "state_space_commands.hpp"
 
 namespace {
 
@@ -237,6 +241,54 @@ int main(int argc, char** argv) {
   sweep->add_option("--csv", sweep_args.csv, "write every mode of every step as CSV (a Campbell diagram)");
   add_basis(sweep, sweep_args.basis);
 
+  auto add_reduction = [](CLI::App* command, cli::ReductionArgs& reduction) {
+    command->add_option("--modes", reduction.modes, "undamped modes in the reduced model");
+    command->add_option("--correction", reduction.correction,
+                        "add static-correction vectors K^-1 C1 v_i for the first N modes");
+    command->add_option("--damping", reduction.damping,
+                        "Q=VALUE, zeta=VALUE or rayleigh (default: the file's modal damping, else rayleigh)");
+    command->add_option("--flow", reduction.flow, "mass flow [kg/s] (default: the model's operating point)");
+    command->add_option("--reference", reduction.reference,
+                        "reference point x,y,z [m] of the casing accelerations");
+  };
+  CLI::App* statespace =
+      app.add_subcommand("statespace", "reduced state-space model to a .mat or .json file");
+  add_common(statespace);
+  cli::StateSpaceArgs statespace_args;
+  add_reduction(statespace, statespace_args.reduction);
+  statespace
+      ->add_option("--inputs", statespace_args.inputs, "actuators, inputs, a0 (or a0.x ... a0.Rz), coriolis")
+      ->required();
+  statespace->add_option("--outputs", statespace_args.outputs, "sensors, outputs, modal")->required();
+  statespace->add_flag("--static-correction", statespace_args.static_correction,
+                       "add the residual flexibility so that the static gain is the full model's");
+  statespace->add_option("--coriolis-mode", statespace_args.coriolis_mode,
+                         "basis mode of the 'coriolis' input (1-based)");
+  statespace->add_option("-o,--output", statespace_args.file, "the file to write: .mat (MATLAB v5) or .json")
+      ->required();
+  statespace->add_option("--matrices", statespace_args.matrices,
+                         "also write the full matrices (MatrixMarket) to DIR");
+  CLI::App* frf = app.add_subcommand("frf", "frequency response from the reduced and/or the full model");
+  add_common(frf);
+  cli::FrfArgs frf_args;
+  add_reduction(frf, frf_args.reduction);
+  frf->add_option("--in", frf_args.input, "input: an actuator, an input or a0.x ... a0.Rz")->required();
+  frf->add_option("--out", frf_args.output, "output: a sensor or an output")->required();
+  frf->add_option("--f", frf_args.frequencies, "frequencies START:STOP:COUNT [Hz]")->required();
+  frf->add_option("--method", frf_args.method, "reduced, full or both");
+  frf->add_flag("--static-correction", frf_args.static_correction, "static correction of the reduced model");
+  frf->add_option("--csv", frf_args.csv, "write the response as CSV");
+  CLI::App* percussion =
+      app.add_subcommand("percussion", "the reference point where a casing rotation stops exciting a mode");
+  add_common(percussion);
+  cli::PercussionArgs percussion_args;
+  add_reduction(percussion, percussion_args.reduction);
+  percussion->add_option("--mode", percussion_args.mode,
+                         "the mode (1-based; default 1, the first Coriolis mode)");
+  percussion->add_option("--axis", percussion_args.axis, "the casing rotation axis: x, y or z");
+  percussion->add_option("--direction", percussion_args.direction,
+                         "the direction the reference point moves: x, y, z or dx,dy,dz");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -252,6 +304,12 @@ int main(int argc, char** argv) {
       return cli::run_coriolis(common, coriolis_args);
     if (*sweep)
       return cli::run_sweep(common, sweep_args);
+    if (*statespace)
+      return cli::run_statespace(common, statespace_args);
+    if (*frf)
+      return cli::run_frf(common, frf_args);
+    if (*percussion)
+      return cli::run_percussion(common, percussion_args);
     return run_export(common, directory, format);
   } catch (const cmfm::MechanismError& error) {
     // A mechanism is bad input: point at the first node that moves.

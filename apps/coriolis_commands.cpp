@@ -12,6 +12,7 @@ namespace cli {
 namespace {
 
 using json = nlohmann::json;
+using cli::matrix_json;
 using Complex = std::complex<double>;
 
 // Mass flow used for the sensitivity when the operating flow is zero: small enough for the
@@ -21,36 +22,6 @@ constexpr double kProbeFlow = 1e-6;
 
 json complex_json(Complex value) {
   return json{{"re", value.real()}, {"im", value.imag()}};
-}
-
-struct Reduced {
-  cmfm::ModalBasis modes;
-  cmfm::ReducedModel model;
-  int correction_vectors = 0;
-};
-
-// Undamped modes at zero flow (the operating pressure), optionally with static correction.
-Reduced reduce_model(const cmfm::System& system, double pressure, const BasisArgs& args, int wanted,
-                     Progress& progress) {
-  if (args.modes < 0 || args.correction < 0) {
-    throw cmfm::InputError("--basis / --correction", "must not be negative",
-                           "give a number of modes, or 0 for the default");
-  }
-  const int available = static_cast<int>(system.size()) - 1;
-  cmfm::ModalOptions options;
-  options.count = std::min(available, args.modes > 0 ? args.modes : std::max(20, 2 * wanted));
-  options.pressure = pressure;
-  options.coriolis_correction = args.correction;
-  progress.stage("solving for " + std::to_string(options.count) + " undamped modes");
-  Reduced out;
-  out.modes = cmfm::undamped_modes(system, options, progress.callback());
-  const int corrected = std::min(args.correction, out.modes.count());
-  progress.stage("projecting");
-  const Eigen::MatrixXd basis =
-      cmfm::coriolis_corrected_basis(system, out.modes, corrected, progress.callback());
-  out.correction_vectors = static_cast<int>(basis.cols()) - out.modes.count();
-  out.model = cmfm::reduce(system, basis);
-  return out;
 }
 
 double modal_damping_ratio(const cmfm::ModelFile& file, const BasisArgs& args) {
@@ -152,17 +123,6 @@ json modes_json(const std::vector<cmfm::CoriolisMode>& modes) {
                     {"residual", modes[i].residual}});
   }
   return list;
-}
-
-json matrix_json(const Eigen::MatrixXd& matrix) {
-  json rows = json::array();
-  for (Eigen::Index i = 0; i < matrix.rows(); ++i) {
-    json row = json::array();
-    for (Eigen::Index j = 0; j < matrix.cols(); ++j)
-      row.push_back(matrix(i, j));
-    rows.push_back(row);
-  }
-  return rows;
 }
 
 void write_reduced(const Reduced& reduced, const cmfm::ModelFile& file, const std::string& directory) {

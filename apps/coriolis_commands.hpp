@@ -9,13 +9,6 @@
 
 namespace cli {
 
-/// How the projection basis is built (both commands).
-struct BasisArgs {
-  int modes = 0;               ///< undamped modes in the basis (0: max(20, 2 x the modes asked for))
-  int correction = 0;          ///< static-correction vectors K^-1 C1 v_i for the first N modes
-  bool modal_damping = false;  ///< add the file's modal damping (Q or zeta) to every basis mode
-};
-
 struct CoriolisArgs {
   int mode = 1;                       ///< 1-based index of the actuation mode
   std::string sensors;                ///< "s1,s2": two outputs of the model

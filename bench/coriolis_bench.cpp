@@ -17,8 +17,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "cmfm/cmfm.hpp"
+#include "serpentine.hpp"
 
 namespace {
 
@@ -36,33 +38,22 @@ int main(int argc, char** argv) {
   const int legs = std::max(2, static_cast<int>(target_dofs / 6 / 50));
   const std::string path = (std::filesystem::temp_directory_path() / "cmfm_coriolis_bench.yaml").string();
   {
-    std::ofstream out(path);
-    out << "cmfm_model: 1\nparameters: {leg: 0.1, pitch: 0.025, R: 0.01, h: 3e-3}\n"
-           "materials: {steel: {E: 193e9, nu: 0.3, density: 8000}}\n"
-           "sections: {tube: {outer_diameter: 6e-3, wall: 0.5e-3}}\n"
-           "fluids: {water: {density: 998, pressure: 1e5}}\n"
-           "tubes:\n  meander:\n    section: tube\n    material: steel\n    fluid: water\n"
-           "    bend_radius: R\n    max_element_length: h\n    elements_per_bend: 8\n"
-           "    ends: {inlet: casing, outlet: casing}\n"
-           "    points: {a: {arc_length: "
-        << legs / 2 << " * (leg + (pi/2 - 2) * R) + 0.3 * leg}, b: {arc_length: " << legs / 2
-        << " * (leg + (pi/2 - 2) * R) + 0.7 * leg}";
-    // Every fourth bend clamped to the casing (a support frame), so that the long meander keeps
-    // its lowest frequencies well above zero.
-    for (int corner = 4; corner < 2 * legs; corner += 4)
-      out << ", c" << corner << ": {corner: " << corner << "}";
-    out << "}\n    path:\n";
-    for (int i = 0; i <= legs; ++i) {
-      const bool up = i % 2 == 0;
-      out << "      - [" << i << "*pitch, " << (up ? "0" : "leg") << ", 0]\n";
-      out << "      - [" << i << "*pitch, " << (up ? "leg" : "0") << ", 0]\n";
+    // Sensors on the middle leg; every fourth bend clamped to the casing (a support frame), so
+    // that the long meander keeps its lowest frequencies well above zero.
+    std::ostringstream points, attach;
+    const std::string middle = std::to_string(legs / 2) + " * (leg + (pi/2 - 2) * R)";
+    points << "    points: {a: {arc_length: " << middle << " + 0.3 * leg}, b: {arc_length: " << middle
+           << " + 0.7 * leg}";
+    attach << "casing:\n  attach: [";
+    for (int corner = 4; corner < 2 * legs; corner += 4) {
+      points << ", c" << corner << ": {corner: " << corner << "}";
+      attach << (corner > 4 ? ", " : "") << "meander.c" << corner;
     }
-    out << "casing:\n  attach: [";
-    for (int corner = 4; corner < 2 * legs; corner += 4)
-      out << (corner > 4 ? ", " : "") << "meander.c" << corner;
-    out << "]\n";
-    out << "sensors:\n  s1: {relative: [meander.a, casing], direction: [0, 0, 1]}\n"
-           "  s2: {relative: [meander.b, casing], direction: [0, 0, 1]}\n";
+    points << "}\n";
+    attach << "]\nsensors:\n  s1: {relative: [meander.a, casing], direction: [0, 0, 1]}\n"
+              "  s2: {relative: [meander.b, casing], direction: [0, 0, 1]}\n";
+    std::ofstream out(path);
+    bench::write_serpentine(out, legs, points.str(), attach.str());
   }
   const cmfm::ModelFile file = cmfm::load_model_file(path);
   std::filesystem::remove(path);

@@ -15,6 +15,7 @@
 #include <fstream>
 
 #include "cmfm/cmfm.hpp"
+#include "serpentine.hpp"
 
 int main(int argc, char** argv) {
   const double target_dofs = argc > 1 ? std::atof(argv[1]) : 1e6;
@@ -23,18 +24,7 @@ int main(int argc, char** argv) {
   const std::string path = (std::filesystem::temp_directory_path() / "cmfm_load_bench.yaml").string();
   {
     std::ofstream out(path);
-    out << "cmfm_model: 1\nparameters: {leg: 0.1, pitch: 0.025, R: 0.01, h: 3e-3}\n"
-           "materials: {steel: {E: 193e9, nu: 0.3, density: 8000}}\n"
-           "sections: {tube: {outer_diameter: 6e-3, wall: 0.5e-3}}\n"
-           "fluids: {water: {density: 998, pressure: 1e5}}\n"
-           "tubes:\n  meander:\n    section: tube\n    material: steel\n    fluid: water\n"
-           "    bend_radius: R\n    max_element_length: h\n    elements_per_bend: 8\n"
-           "    ends: {inlet: casing, outlet: casing}\n    path:\n";
-    for (int i = 0; i <= legs; ++i) {
-      const bool up = i % 2 == 0;
-      out << "      - [" << i << "*pitch, " << (up ? "0" : "leg") << ", 0]\n";
-      out << "      - [" << i << "*pitch, " << (up ? "leg" : "0") << ", 0]\n";
-    }
+    bench::write_serpentine(out, legs);
   }
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();

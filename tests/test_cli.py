@@ -729,3 +729,151 @@ def test_sweep_csv_into_a_missing_directory_leaves_nothing(cmfm, tmp_path):
     status, out, err = run(cmfm, "sweep", EXAMPLE, "--flow", "0:5:3", "--csv", target)
     assert status == 2 and "could not be written" in err, err
     assert not (tmp_path / "missing").exists()
+
+
+# ---------------------------------------------------------------------------------------------
+# State space, frequency responses, percussion point (issue 5)
+# ---------------------------------------------------------------------------------------------
+
+def state_space_from_mat(path):
+    import scipy.io
+    m = scipy.io.loadmat(path)
+    names = lambda key: [str(row[0][0]) for row in m[key]]
+    return m["A"], m["B"], m["C"], m["D"], names("input_names"), names("output_names"), m
+
+
+def independent_frf(a, b, c, d, frequencies):
+    """G(i w) = C (i w I - A)^-1 B + D by a dense solve per frequency (numpy), on A balanced by
+    LAPACK's gebal (scipy.linalg.matrix_balance): x = [z; z'] makes A's blocks differ by omega^2,
+    and an unbalanced solve loses ~8 digits here."""
+    import scipy.linalg
+    balanced, (scale, _) = scipy.linalg.matrix_balance(a, permute=False, separate=True)
+    b_bal, c_bal = b / scale[:, None], c * scale[None, :]
+    eye = np.eye(a.shape[0])
+    return np.array([c_bal @ np.linalg.solve(2j * np.pi * f * eye - balanced, b_bal) + d for f in frequencies])
+
+
+def test_statespace_mat_read_back_by_scipy_matches_cmfm_frf(cmfm, tmp_path):
+    path = tmp_path / "window.mat"
+    status, out, err = run(cmfm, "statespace", WINDOW, "--inputs", "M_act,a0", "--outputs", "y_act,y_cor", "-o", path)
+    assert status == 0, err
+    a, b, c, d, inputs, outputs, m = state_space_from_mat(path)
+    assert a.shape == (40, 40) and b.shape == (40, 7) and c.shape == (2, 40) and d.shape == (2, 7)
+    assert inputs == ["M_act", "a0.x", "a0.y", "a0.z", "a0.Rx", "a0.Ry", "a0.Rz"] and outputs == ["y_act", "y_cor"]
+    assert m["mass_flow"][0, 0] == 0 and m["reference_point"].ravel().tolist() == [0, 0, 0]
+    assert m["modal_frequencies_hz"].ravel()[2] == pytest.approx(86.998742, rel=1e-6)
+    frequencies = [10.0, 39.0, 86.0, 87.0, 300.0]
+    ours = independent_frf(a, b, c, d, frequencies)
+    for j, name in enumerate(["M_act", "a0.Rz"]):
+        column = inputs.index(name)
+        status, out, err = run(cmfm, "frf", WINDOW, "--in", name, "--out", "y_act", "--f", "10:300:30", "--method", "reduced",
+                               "--json")
+        assert status == 0, err
+        points = {round(p["frequency_hz"], 9): p["reduced"] for p in json.loads(out)["points"]}
+        for k, f in enumerate(frequencies):
+            if round(f, 9) not in points:
+                continue
+            value = points[round(f, 9)]
+            # 1e-9: both are exact evaluations of the same rational function (cmfm by modal
+            # decomposition of A, numpy by LU); Q = 1000 keeps A well conditioned.
+            assert complex(value["re"], value["im"]) == pytest.approx(ours[k][0, column], rel=1e-9)
+
+
+def window_frf(cmfm, tmp_path, extra=(), flow="0"):
+    path = tmp_path / f"w{len(list(tmp_path.iterdir()))}.json"
+    status, out, err = run(cmfm, "statespace", WINDOW, "--inputs", "a0", "--outputs", "y_act,y_cor", "--flow", flow,
+                           "-o", path, *extra)
+    assert status == 0, err
+    doc = json.loads(path.read_text())
+    a, b, c, d = (np.array(doc[k]) for k in "ABCD")
+    return doc, a, b, c, d
+
+
+def test_transmissibility_directions_at_zero_flow(cmfm, tmp_path):
+    """Thesis Fig. 2.5, Eq. 2.26: only a_y and alpha_Rx drive y_cor, only alpha_Rz drives y_act."""
+    doc, a, b, c, d = window_frf(cmfm, tmp_path)
+    g = np.abs(independent_frf(a, b, c, d, np.linspace(5, 600, 120)))
+    largest = g.max(axis=0)  # per (output, input)
+    big = {(1, 1), (1, 3), (0, 5)}  # (y_cor, a_y), (y_cor, alpha_Rx), (y_act, alpha_Rz)
+    top = max(largest[i, j] for i, j in big)
+    for i in range(2):
+        for j in range(6):
+            if (i, j) in big:
+                assert largest[i, j] > 1e-3 * top
+            else:
+                # Issue 5: the other nine below 1e-6 of the largest (the window is symmetric).
+                assert largest[i, j] < 1e-6 * top, (doc["output_names"][i], doc["input_names"][j], largest[i, j] / top)
+
+
+def test_flow_lets_a_y_reach_y_act_in_proportion(cmfm, tmp_path):
+    responses = []
+    for flow in ("1e-5", "2e-5"):
+        doc, a, b, c, d = window_frf(cmfm, tmp_path, flow=flow)
+        responses.append(np.abs(independent_frf(a, b, c, d, [39.0, 87.0]))[:, 0, 1])  # y_act <- a_y
+    # Linear in Phi to O(Phi^2) (~1e-6 here).
+    assert responses[1] == pytest.approx(2 * responses[0], rel=1e-4)
+    doc, a, b, c, d = window_frf(cmfm, tmp_path, flow="0")
+    at_rest = np.abs(independent_frf(a, b, c, d, [39.0, 87.0]))
+    # At rest the coupling is zero by symmetry, to round-off: 1e-7 of the largest transfer
+    # function, 1e-5 of the flow-induced one at 1e-5 kg/s.
+    assert (at_rest[:, 0, 1] < 1e-4 * responses[0]).all()
+    assert (at_rest[:, 0, 1] < 1e-6 * at_rest.max()).all()
+
+
+def test_static_correction_gives_the_full_static_gain(cmfm, tmp_path):
+    gains = {}
+    for extra in ((), ("--static-correction",)):
+        doc, a, b, c, d = window_frf(cmfm, tmp_path, extra=extra + ("--modes", "6", "--damping", "rayleigh"))
+        gains[bool(extra)] = d - c @ np.linalg.solve(a, b)  # G(0)
+    status, out, err = run(cmfm, "frf", WINDOW, "--in", "a0.y", "--out", "y_cor", "--f", "0:1:2", "--method", "full",
+                           "--json")
+    assert status == 0, err
+    full = json.loads(out)["points"][0]["full"]["re"]
+    # With the correction the static gain is the full model's to round-off (1e-8 asked);
+    # without it the 6 modes miss the residual flexibility.
+    assert gains[True][1, 1] == pytest.approx(full, rel=1e-8)
+    assert abs(gains[False][1, 1] / full - 1) > 1e-6
+
+
+def test_percussion_point_removes_the_rotation_coupling(cmfm, tmp_path):
+    status, out, err = run(cmfm, "percussion", WINDOW, "--mode", "1", "--json")
+    assert status == 0, err
+    height = json.loads(out)["height_m"]
+    assert 0 < height < 0.0935  # between the casing and the top tube
+    couplings = {}
+    for z in (0.0, height):
+        path = tmp_path / f"p{z}.json"
+        status, out, err = run(cmfm, "statespace", WINDOW, "--inputs", "a0.y,a0.Rx", "--outputs", "modal", "--reference",
+                               f"0,0,{z!r}", "-o", path)
+        assert status == 0, err
+        b = np.array(json.loads(path.read_text())["B"])
+        couplings[z] = b[20, :]  # the first mode's acceleration row (states z1..z20, dz1..dz20)
+    assert abs(couplings[0.0][1]) > 1e-3 * abs(couplings[0.0][0])
+    # At the percussion point alpha_Rx no longer drives mode 1 (relative to a_y's drive).
+    assert abs(couplings[height][1]) < 1e-10 * abs(couplings[height][0])
+
+
+@pytest.mark.parametrize("args, expected", [
+    (["statespace", WINDOW, "--inputs", "M_act", "--outputs", "y_act", "-o", "model.txt"], "neither a .mat nor a .json"),
+    (["statespace", WINDOW, "--inputs", "M_akt", "--outputs", "y_act", "-o", "m.json"], "did you mean 'M_act'"),
+    (["statespace", WINDOW, "--inputs", "a0.q", "--outputs", "y_act", "-o", "m.json"], "is not a casing acceleration"),
+    (["statespace", WINDOW, "--inputs", "M_act", "--outputs", "y_act", "--damping", "Q=-1", "-o", "m.json"], "Q=VALUE"),
+    (["statespace", WINDOW, "--inputs", "M_act", "--outputs", "y_act", "--reference", "0,0", "-o", "m.json"], "x,y,z"),
+    (["frf", WINDOW, "--in", "a0", "--out", "y_act", "--f", "1:10:3"], "names several inputs"),
+    (["frf", WINDOW, "--in", "M_act", "--out", "y_act", "--f", "1:10"], "START:STOP:COUNT"),
+    (["frf", WINDOW, "--in", "M_act", "--out", "y_act", "--f", "1:10:3", "--method", "exact"], "use reduced, full or both"),
+    (["percussion", WINDOW, "--axis", "w"], "is not x, y or z"),
+    (["percussion", WINDOW, "--mode", "40"], "not one of the computed modes"),
+])
+def test_state_space_bad_arguments(cmfm, args, expected, tmp_path):
+    status, out, err = run(cmfm, *args, cwd=tmp_path)
+    assert_bad_input(status, out, err, [expected])
+    assert not list(tmp_path.iterdir())
+
+
+def test_statespace_into_a_missing_directory_leaves_nothing(cmfm, tmp_path):
+    for name in ("m.mat", "m.json"):
+        target = tmp_path / "missing" / name
+        status, out, err = run(cmfm, "statespace", WINDOW, "--inputs", "M_act", "--outputs", "y_act", "-o", target)
+        assert status == 2 and "could not be written" in err, err
+    assert not (tmp_path / "missing").exists()

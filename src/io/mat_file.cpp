@@ -1,5 +1,7 @@
 #include "cmfm/mat_file.hpp"
 
+#include "atomic_write.hpp"
+
 #include <matio.h>
 
 #include <climits>
@@ -227,25 +229,10 @@ void write_mat_file(const std::string& path, const std::vector<MatVariable>& var
     if (!names.insert(variable.name).second)
       throw InputError(where, "is given twice", "give every variable its own name");
   }
-  // As write_file_atomically (atomic_file.hpp) does, through "path.partial" and a rename; matio
-  // writes only to a file of its own opening, so that function cannot be used.
-  const std::string temporary = path + ".partial";
-  bool ok = false;
-  try {
-    ok = write_variables(temporary, variables) && complete_mat_file(temporary, variables.size());
-  } catch (...) {
-    std::remove(temporary.c_str());
-    throw;
-  }
-  std::error_code error;
-  if (ok)
-    std::filesystem::rename(temporary, path, error);
-  if (!ok || error) {
-    std::remove(temporary.c_str());
-    throw InputError("file '" + path + "'",
-                     "could not be written" + (error ? ": " + error.message() : std::string()),
-                     "check that the directory exists and is writable and that the disk is not full");
-  }
+  // matio writes only to a file of its own opening: it writes the temporary itself.
+  detail::write_atomically(path, [&](const std::string& temporary) {
+    return write_variables(temporary, variables) && complete_mat_file(temporary, variables.size());
+  });
 }
 
 }  // namespace cmfm

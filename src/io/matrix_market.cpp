@@ -7,33 +7,12 @@
 #include <fstream>
 #include <system_error>
 
+#include "atomic_write.hpp"
 #include "cmfm/error.hpp"
 
 namespace cmfm {
 
 namespace {
-
-// Runs write(temporary_path), then renames the temporary file onto path.
-template <class Write>
-void write_atomically(const std::string& path, Write&& write) {
-  const std::string temporary = path + ".partial";
-  bool ok = false;
-  try {
-    ok = write(temporary);
-  } catch (...) {
-    std::remove(temporary.c_str());
-    throw;
-  }
-  std::error_code error;
-  if (ok)
-    std::filesystem::rename(temporary, path, error);
-  if (!ok || error) {
-    std::remove(temporary.c_str());
-    throw InputError("file '" + path + "'",
-                     "could not be written" + (error ? ": " + error.message() : std::string()),
-                     "check that the directory exists and is writable and that the disk is not full");
-  }
-}
 
 // A CSV field, quoted as RFC 4180 asks when it holds a comma, a quote or a line break.
 std::string csv_field(const std::string& text) {
@@ -48,7 +27,7 @@ std::string csv_field(const std::string& text) {
 }  // namespace
 
 void write_file_atomically(const std::string& path, const std::string& contents) {
-  write_atomically(path, [&](const std::string& temporary) {
+  detail::write_atomically(path, [&](const std::string& temporary) {
     std::FILE* out = std::fopen(temporary.c_str(), "wb");
     if (!out)
       return false;
@@ -61,7 +40,7 @@ void write_file_atomically(const std::string& path, const std::string& contents)
 
 void write_matrix_market(const Eigen::MatrixXd& matrix, const std::string& path) {
   // Array format, column by column, as the MatrixMarket standard orders dense matrices.
-  write_atomically(path, [&](const std::string& temporary) {
+  detail::write_atomically(path, [&](const std::string& temporary) {
     std::FILE* out = std::fopen(temporary.c_str(), "w");
     if (!out)
       return false;
@@ -77,12 +56,7 @@ void write_matrix_market(const Eigen::MatrixXd& matrix, const std::string& path)
 }
 
 void export_reduced_model(const ReducedModel& reduced, const std::string& directory) {
-  std::error_code error;
-  std::filesystem::create_directories(directory, error);
-  if (error) {
-    throw InputError("directory '" + directory + "'", "could not be created: " + error.message(),
-                     "give a writable directory");
-  }
+  detail::create_directory(directory);
   const std::filesystem::path dir(directory);
   const std::pair<const char*, const Eigen::MatrixXd*> matrices[] = {{"K_red", &reduced.stiffness},
                                                                      {"D_red", &reduced.damping},
@@ -100,7 +74,7 @@ void write_matrix_market(const SparseMatrix& matrix, const std::string& path) {
   // Written here rather than with Eigen::saveMarket, which does not report a failed write (a
   // full disk would leave a truncated file behind the rename). 17 significant digits make every
   // double round-trip.
-  write_atomically(path, [&](const std::string& temporary) {
+  detail::write_atomically(path, [&](const std::string& temporary) {
     std::FILE* out = std::fopen(temporary.c_str(), "w");
     if (!out)
       return false;
@@ -122,12 +96,7 @@ void write_matrix_market(const SparseMatrix& matrix, const std::string& path) {
 }
 
 void export_matrix_market(const System& system, const std::string& directory) {
-  std::error_code error;
-  std::filesystem::create_directories(directory, error);
-  if (error) {
-    throw InputError("directory '" + directory + "'", "could not be created: " + error.message(),
-                     "give a writable directory");
-  }
+  detail::create_directory(directory);
   const std::filesystem::path dir(directory);
   const std::pair<const char*, const PartitionedMatrix*> matrices[] = {
       {"M", &system.mass},      {"D", &system.damping},         {"K", &system.stiffness},
@@ -138,7 +107,7 @@ void export_matrix_market(const System& system, const std::string& directory) {
                         (dir / (std::string(name) + (name[1] ? "_12" : "12") + ".mtx")).string());
   }
   write_matrix_market(SparseMatrix(system.rigid_influence.sparseView(0.0, 0.0)), (dir / "R.mtx").string());
-  write_atomically((dir / "dofs.csv").string(), [&](const std::string& temporary) {
+  detail::write_atomically((dir / "dofs.csv").string(), [&](const std::string& temporary) {
     std::ofstream out(temporary);
     out << "index,node,direction\n";
     for (std::size_t dof = 0; dof < system.dofs.size(); ++dof) {

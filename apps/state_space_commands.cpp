@@ -1,0 +1,325 @@
+#include "state_space_commands.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+
+namespace cli {
+
+namespace {
+
+using json = nlohmann::json;
+using cli::matrix_json;
+using Complex = std::complex<double>;
+
+std::vector<std::string> split(const std::string& option, const std::string& list) {
+  std::vector<std::string> out;
+  std::stringstream in(list);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (item.empty())
+      throw cmfm::InputError(option + " " + list, "has an empty name", "separate names by single commas");
+    out.push_back(item);
+  }
+  if (out.empty())
+    throw cmfm::InputError(option, "names nothing", "give one or more names separated by commas");
+  return out;
+}
+
+Eigen::Vector3d parse_point(const std::string& option, const std::string& text) {
+  const std::vector<std::string> parts = split(option, text);
+  Eigen::Vector3d point = Eigen::Vector3d::Constant(NAN);
+  for (std::size_t i = 0; parts.size() == 3 && i < 3; ++i) {
+    char* end = nullptr;
+    const double value = std::strtod(parts[i].c_str(), &end);
+    if (*end == '\0')
+      point[static_cast<Eigen::Index>(i)] = value;
+  }
+  if (!point.allFinite()) {
+    throw cmfm::InputError(option + " " + text, "is not a point x,y,z",
+                           "write for example " + option + " 0,0,0.02");
+  }
+  return point;
+}
+
+// --damping: Q=..., zeta=..., rayleigh; default: the file's modal damping, else the assembled one.
+std::optional<double> damping_ratio(const cmfm::ModelFile& file, const std::string& text,
+                                    std::string& described) {
+  if (text.empty()) {
+    if (file.modal_damping.damping_ratio) {
+      described = "modal, zeta = " + std::to_string(*file.modal_damping.damping_ratio) + " (model file)";
+      return file.modal_damping.damping_ratio;
+    }
+    if (file.modal_damping.quality_factor) {
+      described = "modal, Q = " + std::to_string(*file.modal_damping.quality_factor) + " (model file)";
+      return 1.0 / (2.0 * *file.modal_damping.quality_factor);
+    }
+    described = "assembled (Rayleigh and dampers), projected";
+    return std::nullopt;
+  }
+  if (text == "rayleigh") {
+    described = "assembled (Rayleigh and dampers), projected";
+    return std::nullopt;
+  }
+  const auto equals = text.find('=');
+  const std::string key = text.substr(0, equals == std::string::npos ? 0 : equals);
+  char* end = nullptr;
+  const double value = equals == std::string::npos ? NAN : std::strtod(text.c_str() + equals + 1, &end);
+  if ((key != "Q" && key != "zeta") || !std::isfinite(value) || *end != '\0' ||
+      (key == "Q" ? value <= 0 : value < 0)) {
+    throw cmfm::InputError("--damping " + text, "is not Q=VALUE (> 0), zeta=VALUE (>= 0) or rayleigh",
+                           "write for example --damping Q=1000");
+  }
+  described = "modal, " + text;
+  return key == "Q" ? 1.0 / (2.0 * value) : value;
+}
+
+struct Setup {
+  cmfm::ModelFile file;
+  cmfm::System system;
+  Reduced reduced;
+  cmfm::StateSpaceOptions options;
+  std::string damping;
+};
+
+Setup setup(const Common& common, const ReductionArgs& args, Progress& progress) {
+  auto [file, system] = load_and_assemble(common, progress);
+  Setup out{std::move(file), std::move(system), {}, {}, {}};
+  out.options.mass_flow = args.flow ? *args.flow : out.file.operating_point.mass_flow;
+  out.options.pressure = out.file.operating_point.pressure;
+  out.options.modal_damping_ratio = damping_ratio(out.file, args.damping, out.damping);
+  if (!args.reference.empty())
+    out.options.reference_point = parse_point("--reference", args.reference);
+  if (args.modes < 1)
+    throw cmfm::InputError("--modes", "must be at least 1", "give the number of modes to keep");
+  BasisArgs basis;
+  basis.modes = args.modes;
+  basis.correction = args.correction;
+  out.reduced = reduce_model(out.system, out.options.pressure, basis, args.modes, progress);
+  return out;
+}
+
+bool ends_with(const std::string& text, const std::string& suffix) {
+  return text.size() >= suffix.size() &&
+         text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+}  // namespace
+
+int run_statespace(const Common& common, const StateSpaceArgs& args) {
+  if (!ends_with(args.file, ".mat") && !ends_with(args.file, ".json")) {
+    throw cmfm::InputError("-o " + args.file, "is neither a .mat nor a .json file",
+                           "write -o model.mat or -o model.json");
+  }
+  Progress progress;
+  Setup s = setup(common, args.reduction, progress);
+  s.options.inputs = split("--inputs", args.inputs);
+  s.options.outputs = split("--outputs", args.outputs);
+  s.options.static_correction = args.static_correction;
+  s.options.coriolis_mode = args.coriolis_mode - 1;
+  progress.stage("building the state space");
+  const cmfm::StateSpace model = cmfm::state_space(s.file.model, s.system, s.reduced.model, s.options);
+  const Eigen::Vector3d& r = model.reference_point;
+  const json document{
+      {"model", common.model_path},
+      {"description",
+       "x' = A x + B u, y = C x + D u, x = [z; z'] on mass-normalised modes (cmfm statespace)"},
+      {"A", matrix_json(model.a)},
+      {"B", matrix_json(model.b)},
+      {"C", matrix_json(model.c)},
+      {"D", matrix_json(model.d)},
+      {"state_names", model.state_names},
+      {"input_names", model.input_names},
+      {"input_units", model.input_units},
+      {"output_names", model.output_names},
+      {"output_units", model.output_units},
+      {"mass_flow_kg_s", model.mass_flow},
+      {"pressure_pa", model.pressure},
+      {"fluid_density_kg_m3", s.file.model.fluids().empty() ? 0.0 : s.file.model.fluids().front().density},
+      {"modal_frequencies_hz",
+       std::vector<double>(model.frequencies_hz.data(),
+                           model.frequencies_hz.data() + model.frequencies_hz.size())},
+      {"reference_point_m", {r.x(), r.y(), r.z()}},
+      {"damping", s.damping},
+      {"static_correction", args.static_correction}};
+  progress.stage("writing " + args.file);
+  if (ends_with(args.file, ".json")) {
+    cmfm::write_file_atomically(args.file, document.dump(2) + "\n");
+  } else {
+    const double density = s.file.model.fluids().empty() ? 0.0 : s.file.model.fluids().front().density;
+    std::vector<cmfm::MatVariable> variables{{"A", model.a},
+                                             {"B", model.b},
+                                             {"C", model.c},
+                                             {"D", model.d},
+                                             {"state_names", model.state_names},
+                                             {"input_names", model.input_names},
+                                             {"input_units", model.input_units},
+                                             {"output_names", model.output_names},
+                                             {"output_units", model.output_units},
+                                             {"mass_flow", Eigen::MatrixXd::Constant(1, 1, model.mass_flow)},
+                                             {"pressure", Eigen::MatrixXd::Constant(1, 1, model.pressure)},
+                                             {"fluid_density", Eigen::MatrixXd::Constant(1, 1, density)},
+                                             {"modal_frequencies_hz", Eigen::MatrixXd(model.frequencies_hz)},
+                                             {"reference_point", Eigen::MatrixXd(r)},
+                                             {"damping", s.damping},
+                                             {"model", common.model_path}};
+    cmfm::write_mat_file(args.file, variables);
+  }
+  if (!args.matrices.empty())
+    cmfm::export_matrix_market(s.system, args.matrices);
+  progress.stage("done");
+  const json summary{{"model", common.model_path},    {"file", args.file},
+                     {"states", model.a.rows()},      {"inputs", model.input_names},
+                     {"outputs", model.output_names}, {"mass_flow_kg_s", model.mass_flow},
+                     {"damping", s.damping}};
+  if (common.json) {
+    std::cout << summary.dump(2) << "\n";
+  } else {
+    std::printf("%s: wrote %s: %ld states, inputs %s, outputs %s, mass flow %.6g kg/s, damping %s\n",
+                common.model_path.c_str(), args.file.c_str(), static_cast<long>(model.a.rows()),
+                summary["inputs"].dump().c_str(), summary["outputs"].dump().c_str(), model.mass_flow,
+                s.damping.c_str());
+  }
+  return 0;
+}
+
+int run_frf(const Common& common, const FrfArgs& args) {
+  if (args.method != "reduced" && args.method != "full" && args.method != "both") {
+    throw cmfm::InputError("--method " + args.method, "is not a method", "use reduced, full or both");
+  }
+  const std::vector<double> frequencies = parse_range("--f", args.frequencies);
+  for (const double f : frequencies)
+    if (f < 0)
+      throw cmfm::InputError("--f " + args.frequencies, "has a negative frequency",
+                             "give frequencies >= 0 Hz");
+  Progress progress;
+  Setup s = setup(common, args.reduction, progress);
+  s.options.inputs = {args.input};
+  s.options.outputs = {args.output};
+  s.options.static_correction = args.static_correction;
+  std::vector<Eigen::MatrixXcd> reduced, full;
+  if (args.method != "full") {
+    progress.stage("reduced frequency response");
+    reduced = cmfm::frequency_response(cmfm::state_space(s.file.model, s.system, s.reduced.model, s.options),
+                                       frequencies);
+  }
+  if (args.method != "reduced") {
+    progress.stage("full frequency response");
+    full = cmfm::full_frequency_response(s.file.model, s.system, s.options, frequencies);
+  }
+  progress.stage("done");
+  if (reduced.size() > 1 && reduced.front().cols() != 1) {
+    throw cmfm::InputError("--in " + args.input, "names several inputs (a0)", "give one input, e.g. a0.y");
+  }
+  json points = json::array();
+  std::ostringstream csv;
+  csv << "frequency_hz" << (reduced.empty() ? "" : ",reduced_re,reduced_im,reduced_abs")
+      << (full.empty() ? "" : ",full_re,full_im,full_abs") << "\n";
+  for (std::size_t k = 0; k < frequencies.size(); ++k) {
+    json point{{"frequency_hz", frequencies[k]}};
+    csv << frequencies[k];
+    auto add = [&](const char* name, const Eigen::MatrixXcd& g) {
+      const Complex value = g(0, 0);
+      point[name] = {{"re", value.real()},
+                     {"im", value.imag()},
+                     {"abs", std::abs(value)},
+                     {"phase_rad", std::arg(value)}};
+      char text[96];
+      std::snprintf(text, sizeof text, ",%.12g,%.12g,%.12g", value.real(), value.imag(), std::abs(value));
+      csv << text;
+    };
+    if (!reduced.empty())
+      add("reduced", reduced[k]);
+    if (!full.empty())
+      add("full", full[k]);
+    csv << "\n";
+    points.push_back(point);
+  }
+  if (!args.csv.empty())
+    cmfm::write_file_atomically(args.csv, csv.str());
+  if (common.json) {
+    std::cout << json{{"model", common.model_path},
+                      {"input", args.input},
+                      {"output", args.output},
+                      {"mass_flow_kg_s", s.options.mass_flow},
+                      {"damping", s.damping},
+                      {"static_correction", args.static_correction},
+                      {"points", points}}
+                     .dump(2)
+              << "\n";
+    return 0;
+  }
+  std::printf("%s: %s -> %s at mass flow %.6g kg/s, damping %s%s\n", common.model_path.c_str(),
+              args.input.c_str(), args.output.c_str(), s.options.mass_flow, s.damping.c_str(),
+              args.method == "reduced" ? "" : " (full model: assembled damping only)");
+  std::printf("%14s %16s %12s %16s %12s\n", "f [Hz]", "|G| reduced", "phase [deg]", "|G| full",
+              "phase [deg]");
+  for (std::size_t k = 0; k < frequencies.size(); ++k) {
+    std::printf("%14.6g", frequencies[k]);
+    for (const auto* g : {reduced.empty() ? nullptr : &reduced[k], full.empty() ? nullptr : &full[k]}) {
+      if (g) {
+        std::printf(" %16.6e %12.4f", std::abs((*g)(0, 0)), std::arg((*g)(0, 0)) * 180 / M_PI);
+      } else {
+        std::printf(" %16s %12s", "-", "-");
+      }
+    }
+    std::printf("\n");
+  }
+  if (!args.csv.empty())
+    std::printf("wrote %s\n", args.csv.c_str());
+  return 0;
+}
+
+int run_percussion(const Common& common, const PercussionArgs& args) {
+  const std::string axes = "xyz";
+  if (args.axis.size() != 1 || axes.find(args.axis) == std::string::npos) {
+    throw cmfm::InputError("--axis " + args.axis, "is not x, y or z",
+                           "give the casing rotation axis, e.g. --axis x");
+  }
+  const int axis = static_cast<int>(axes.find(args.axis));
+  Eigen::Vector3d direction;
+  if (args.direction.size() == 1 && axes.find(args.direction) != std::string::npos) {
+    direction = Eigen::Vector3d::Unit(static_cast<Eigen::Index>(axes.find(args.direction)));
+  } else {
+    direction = parse_point("--direction", args.direction);
+    if (!(direction.norm() > 0))
+      throw cmfm::InputError("--direction", "is zero", "give a direction, e.g. z");
+    direction.normalize();
+  }
+  Progress progress;
+  Setup s = setup(common, args.reduction, progress);
+  const int mode = args.mode - 1;
+  if (mode < 0 || mode >= s.reduced.modes.count()) {
+    throw cmfm::InputError("--mode " + std::to_string(args.mode), "is not one of the computed modes",
+                           "give a mode from 1 to --modes");
+  }
+  const double height = cmfm::percussion_height(s.reduced.model, mode, axis, direction);
+  const Eigen::Vector3d point = s.file.model.casing_reference() + height * direction;
+  progress.stage("done");
+  const json out{{"model", common.model_path},
+                 {"mode", args.mode},
+                 {"frequency_hz", s.reduced.modes.frequency_hz(mode)},
+                 {"rotation_axis", args.axis},
+                 {"direction", {direction.x(), direction.y(), direction.z()}},
+                 {"height_m", height},
+                 {"percussion_point_m", {point.x(), point.y(), point.z()}},
+                 {"F_dis_row", std::vector<double>(6)}};
+  json doc = out;
+  for (int k = 0; k < 6; ++k)
+    doc["F_dis_row"][static_cast<std::size_t>(k)] = s.reduced.model.casing_inertia(mode, k);
+  if (common.json) {
+    std::cout << doc.dump(2) << "\n";
+    return 0;
+  }
+  std::printf(
+      "%s: mode %d (%.6f Hz): a casing rotation about %s excites it not at all when taken about\n"
+      "  the point %.6g m along (%.3g, %.3g, %.3g) from the casing reference: (%.6g, %.6g, %.6g) m\n",
+      common.model_path.c_str(), args.mode, s.reduced.modes.frequency_hz(mode), args.axis.c_str(), height,
+      direction.x(), direction.y(), direction.z(), point.x(), point.y(), point.z());
+  return 0;
+}
+
+}  // namespace cli

@@ -1,0 +1,429 @@
+#include "cmfm/state_space.hpp"
+
+#include <Eigen/Dense>
+#include <Eigen/KLUSupport>
+#include <algorithm>
+#include <cmath>
+#include <complex>
+
+#include "../format.hpp"
+#include "cmfm/elements.hpp"
+#include "cmfm/error.hpp"
+
+namespace cmfm {
+
+const char* const kCasingInputs[6] = {"a0.x", "a0.y", "a0.z", "a0.Rx", "a0.Ry", "a0.Rz"};
+
+namespace {
+
+using Complex = std::complex<double>;
+
+// An input as a force pattern on the free DOFs (full) and on the basis (reduced).
+struct InputColumns {
+  std::vector<std::string> names, units;
+  Eigen::MatrixXd full;      // n x inputs (empty columns for "coriolis": reduced only)
+  Eigen::MatrixXd reduced;   // m x inputs
+  std::vector<bool> casing;  // a0 inputs
+};
+
+struct OutputRows {
+  std::vector<std::string> names, units;
+  Eigen::MatrixXd full;    // outputs x n
+  Eigen::MatrixXd casing;  // outputs x 6: an accelerometer's direct reading of a0
+  std::vector<bool> acceleration;
+  std::vector<bool> modal;                // z_i
+  std::vector<Eigen::Index> modal_index;  // i of z_i, -1 for a sensor
+};
+
+// x0 about the model's reference r = T x0' about r' = r + d: t = t' + [d]x theta', theta = theta'.
+Eigen::Matrix<double, 6, 6> reference_transform(const Model& model, const StateSpaceOptions& options) {
+  Eigen::Matrix<double, 6, 6> t = Eigen::Matrix<double, 6, 6>::Identity();
+  if (options.reference_point)
+    t.topRightCorner<3, 3>() = cross_matrix(*options.reference_point - model.casing_reference());
+  return t;
+}
+
+InputColumns input_columns(const Model& model, const System& system, const ReducedModel& reduced,
+                           const TransducerMatrices& transducers, const StateSpaceOptions& options,
+                           bool need_full) {
+  if (options.inputs.empty())
+    throw InputError("state space", "has no inputs", "name actuators, inputs or a0");
+  const Eigen::Index n = static_cast<Eigen::Index>(system.size()), m = reduced.size();
+  const Eigen::Matrix<double, 6, 6> transform = reference_transform(model, options);
+  // -(M11 R + M12) T: the inertia load of a unit casing acceleration about the reference point.
+  Eigen::MatrixXd casing_load;
+  if (need_full)
+    casing_load =
+        -(system.mass.free * system.rigid_influence + Eigen::MatrixXd(system.mass.casing)) * transform;
+  const Eigen::MatrixXd casing_reduced = -Eigen::MatrixXd(reduced.casing_inertia) * transform;
+  InputColumns out;
+  std::vector<Eigen::VectorXd> full, small;
+  auto add = [&](const std::string& name, const std::string& unit, Eigen::VectorXd f, Eigen::VectorXd z,
+                 bool casing) {
+    out.names.push_back(name);
+    out.units.push_back(unit);
+    full.push_back(std::move(f));
+    small.push_back(std::move(z));
+    out.casing.push_back(casing);
+  };
+  for (const std::string& name : options.inputs) {
+    if (name == "a0" || name.rfind("a0.", 0) == 0) {
+      bool found = false;
+      for (int k = 0; k < 6; ++k) {
+        if (name != "a0" && name != kCasingInputs[k])
+          continue;
+        found = true;
+        add(kCasingInputs[k], k < 3 ? "m/s^2" : "rad/s^2",
+            need_full ? Eigen::VectorXd(casing_load.col(k)) : Eigen::VectorXd(), casing_reduced.col(k), true);
+      }
+      if (!found) {
+        throw InputError("input '" + name + "'", "is not a casing acceleration",
+                         "use a0, or one of a0.x ... a0.Rz");
+      }
+    } else if (name == "coriolis") {
+      if (options.coriolis_mode < 0 || options.coriolis_mode >= m) {
+        throw InputError("input 'coriolis'",
+                         "the mode " + std::to_string(options.coriolis_mode + 1) + " is not in the basis",
+                         "give a basis vector from 1 to " + std::to_string(m));
+      }
+      add("coriolis", "N/(kg/s)",
+          need_full ? Eigen::VectorXd(-(system.coriolis.free * reduced.basis.col(options.coriolis_mode)))
+                    : Eigen::VectorXd(),
+          -reduced.coriolis.col(options.coriolis_mode), false);
+    } else {
+      const Eigen::Index index = transducers.input(name);
+      const bool actuator = index < static_cast<Eigen::Index>(model.actuators().size());
+      const Eigen::VectorXd f = transducers.input_free.col(index);
+      add(name, actuator ? "N" : "weighted N", f, reduced.basis.transpose() * f, false);
+    }
+  }
+  out.full = Eigen::MatrixXd(need_full ? n : 0, static_cast<Eigen::Index>(full.size()));
+  out.reduced = Eigen::MatrixXd(m, static_cast<Eigen::Index>(small.size()));
+  for (std::size_t j = 0; j < full.size(); ++j) {
+    if (need_full)
+      out.full.col(static_cast<Eigen::Index>(j)) = full[j];
+    out.reduced.col(static_cast<Eigen::Index>(j)) = small[j];
+  }
+  return out;
+}
+
+OutputRows output_rows(const Model& model, const System& system, const ReducedModel& reduced,
+                       const TransducerMatrices& transducers, const StateSpaceOptions& options) {
+  if (options.outputs.empty())
+    throw InputError("state space", "has no outputs", "name sensors, outputs or modal");
+  const Eigen::Matrix<double, 6, 6> transform = reference_transform(model, options);
+  OutputRows out;
+  std::vector<Eigen::RowVectorXd> rows, casing;
+  for (const std::string& name : options.outputs) {
+    if (name == "modal") {
+      for (Eigen::Index i = 0; i < reduced.size(); ++i) {
+        out.names.push_back("z" + std::to_string(i + 1));
+        out.units.push_back("1");
+        out.acceleration.push_back(false);
+        out.modal.push_back(true);
+        out.modal_index.push_back(i);
+        rows.emplace_back(Eigen::RowVectorXd::Zero(static_cast<Eigen::Index>(system.size())));
+        casing.emplace_back(Eigen::RowVectorXd::Zero(6));
+      }
+      continue;
+    }
+    const Eigen::Index index = transducers.output(name);
+    const bool acceleration = transducers.output_is_acceleration[static_cast<std::size_t>(index)];
+    out.names.push_back(name);
+    out.units.push_back(acceleration ? "m/s^2" : "m");
+    out.acceleration.push_back(acceleration);
+    out.modal.push_back(false);
+    out.modal_index.push_back(-1);
+    rows.emplace_back(transducers.output_free.row(index));
+    // An accelerometer reads g q'' + g_0 a0 = g V z'' + (g R + g_0) a0.
+    casing.emplace_back(
+        (transducers.output_free.row(index) * system.rigid_influence + transducers.output_casing.row(index)) *
+        transform);
+  }
+  out.full =
+      Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(system.size()));
+  out.casing = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(rows.size()), 6);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    out.full.row(static_cast<Eigen::Index>(i)) = rows[i];
+    out.casing.row(static_cast<Eigen::Index>(i)) = casing[i];
+  }
+  return out;
+}
+
+}  // namespace
+
+StateSpace state_space(const Model& model, const System& system, const ReducedModel& reduced,
+                       const StateSpaceOptions& options) {
+  if (!std::isfinite(options.mass_flow) || !std::isfinite(options.pressure)) {
+    throw InputError("state space", "the mass flow or pressure is not finite", "give finite values");
+  }
+  if (options.modal_damping_ratio &&
+      !(*options.modal_damping_ratio >= 0 && std::isfinite(*options.modal_damping_ratio))) {
+    throw InputError("state space", "the modal damping ratio must be >= 0 and finite",
+                     "give zeta >= 0 (or Q = 1/(2 zeta))");
+  }
+  const TransducerMatrices transducers = transducer_matrices(model, system);
+  const InputColumns inputs =
+      input_columns(model, system, reduced, transducers, options, options.static_correction);
+  const OutputRows outputs = output_rows(model, system, reduced, transducers, options);
+  const Eigen::Index m = reduced.size(), p = static_cast<Eigen::Index>(outputs.names.size());
+  const Eigen::Index q = static_cast<Eigen::Index>(inputs.names.size());
+
+  const Eigen::MatrixXd stiffness = reduced.operating_stiffness(options.mass_flow, options.pressure);
+  Eigen::MatrixXd damping = options.mass_flow * reduced.coriolis;
+  StateSpace out;
+  out.frequencies_hz = reduced.stiffness.diagonal().cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
+  if (options.modal_damping_ratio) {
+    for (Eigen::Index i = 0; i < m; ++i)
+      damping(i, i) += 2 * *options.modal_damping_ratio * 2 * M_PI * out.frequencies_hz[i];
+  } else {
+    damping += reduced.damping;
+  }
+  out.a = Eigen::MatrixXd::Zero(2 * m, 2 * m);
+  out.a.topRightCorner(m, m).setIdentity();
+  out.a.bottomLeftCorner(m, m) = -stiffness;
+  out.a.bottomRightCorner(m, m) = -damping;
+  out.b = Eigen::MatrixXd::Zero(2 * m, q);
+  out.b.bottomRows(m) = inputs.reduced;
+
+  // Output rows on z (g V), or the unit rows of modal outputs.
+  Eigen::MatrixXd on_z(p, m);
+  for (Eigen::Index i = 0; i < p; ++i) {
+    if (outputs.modal[static_cast<std::size_t>(i)]) {
+      on_z.row(i) = Eigen::RowVectorXd::Unit(m, outputs.modal_index[static_cast<std::size_t>(i)]);
+    } else {
+      on_z.row(i) = outputs.full.row(i) * reduced.basis;
+    }
+  }
+  out.c = Eigen::MatrixXd::Zero(p, 2 * m);
+  out.d = Eigen::MatrixXd::Zero(p, q);
+  for (Eigen::Index i = 0; i < p; ++i) {
+    if (outputs.acceleration[static_cast<std::size_t>(i)]) {
+      // z'' = -K z - C z' + B_z u.
+      out.c.row(i).head(m) = -on_z.row(i) * stiffness;
+      out.c.row(i).tail(m) = -on_z.row(i) * damping;
+      out.d.row(i) = on_z.row(i) * inputs.reduced;
+      for (Eigen::Index j = 0; j < q; ++j) {
+        if (!inputs.casing[static_cast<std::size_t>(j)])
+          continue;
+        const int axis = static_cast<int>(
+            std::find(kCasingInputs, kCasingInputs + 6, inputs.names[static_cast<std::size_t>(j)]) -
+            kCasingInputs);
+        out.d(i, j) += outputs.casing(i, axis);
+      }
+    } else {
+      out.c.row(i).head(m) = on_z.row(i);
+    }
+  }
+
+  if (options.static_correction) {
+    // Residual flexibility of the displacement outputs: g ((K + N)^-1 f - V K_red^-1 V^T f).
+    const SparseMatrix operating = system.operating_stiffness(options.mass_flow, options.pressure);
+    Eigen::KLU<SparseMatrix> solver;
+    solver.compute(operating);
+    if (solver.info() != Eigen::Success) {
+      throw NumericalError("static correction",
+                           "K + N cannot be factorised (a mechanism, or beyond a divergence)",
+                           "leave out the static correction, or check the model with cmfm check");
+    }
+    const Eigen::MatrixXd full_static = solver.solve(inputs.full);
+    const Eigen::MatrixXd reduced_static = stiffness.partialPivLu().solve(inputs.reduced);
+    for (Eigen::Index i = 0; i < p; ++i) {
+      if (outputs.acceleration[static_cast<std::size_t>(i)] || outputs.modal[static_cast<std::size_t>(i)])
+        continue;
+      for (Eigen::Index j = 0; j < q; ++j) {
+        if (inputs.names[static_cast<std::size_t>(j)] == "coriolis")
+          continue;
+        out.d(i, j) += outputs.full.row(i).dot(full_static.col(j)) - on_z.row(i).dot(reduced_static.col(j));
+      }
+    }
+  }
+
+  for (Eigen::Index i = 0; i < m; ++i)
+    out.state_names.push_back("z" + std::to_string(i + 1));
+  for (Eigen::Index i = 0; i < m; ++i)
+    out.state_names.push_back("dz" + std::to_string(i + 1));
+  out.input_names = inputs.names;
+  out.input_units = inputs.units;
+  out.output_names = outputs.names;
+  out.output_units = outputs.units;
+  out.mass_flow = options.mass_flow;
+  out.pressure = options.pressure;
+  out.reference_point = options.reference_point ? *options.reference_point : model.casing_reference();
+  return out;
+}
+
+namespace {
+
+// Diagonal balancing of a square matrix (Parlett & Reinsch 1969, the scaling step of LAPACK's
+// dgebal, which Eigen does not offer): powers of 2 d_i such that row and column i of
+// D^-1 A D have about equal norms. x = [z; z'] mixes displacements and velocities, so A's
+// blocks differ by omega^2 (1e8 for a stiff tube) and its eigenvectors lose digits unbalanced.
+Eigen::VectorXd balancing(const Eigen::MatrixXd& a) {
+  const Eigen::Index n = a.rows();
+  Eigen::VectorXd d = Eigen::VectorXd::Ones(n);
+  Eigen::MatrixXd b = a;
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double column = b.col(i).cwiseAbs().sum() - std::abs(b(i, i));
+      const double row = b.row(i).cwiseAbs().sum() - std::abs(b(i, i));
+      if (column == 0 || row == 0)
+        continue;
+      double f = 1;
+      double c = column;
+      while (c < row / 2) {
+        c *= 2;
+        f *= 2;
+      }
+      while (c >= row * 2) {
+        c /= 2;
+        f /= 2;
+      }
+      if ((c + row / f) < 0.95 * (column + row)) {
+        changed = true;
+        d[i] *= f;
+        b.row(i) /= f;
+        b.col(i) *= f;
+      }
+    }
+  }
+  return d;
+}
+
+}  // namespace
+
+std::vector<Eigen::MatrixXcd> frequency_response(const StateSpace& model,
+                                                 const std::vector<double>& frequencies_hz) {
+  std::vector<Eigen::MatrixXcd> out;
+  out.reserve(frequencies_hz.size());
+  const Eigen::Index states = model.a.rows();
+  // G is invariant under the similarity D^-1 A D, D^-1 B, C D: decompose the balanced matrix.
+  // A second-order model x = [z; z'] (A = [0 I; -K -C]) is first scaled to [Omega z; z'] with
+  // Omega_ii = sqrt(K_ii), which makes every block of the size of the frequencies (the balancing
+  // alone left 2e-8 errors on the window example); the balancing then handles the rest.
+  Eigen::VectorXd scale = Eigen::VectorXd::Ones(states);
+  const Eigen::Index half = states / 2;
+  if (states % 2 == 0 && half > 0 && model.a.topLeftCorner(half, half).isZero(0) &&
+      model.a.topRightCorner(half, half).isIdentity(0)) {
+    for (Eigen::Index i = 0; i < half; ++i) {
+      const double k = -model.a(half + i, i);
+      if (k > 0)
+        scale[i] = 1.0 / std::sqrt(k);
+    }
+  }
+  {
+    const Eigen::MatrixXd prescaled = scale.cwiseInverse().asDiagonal() * model.a * scale.asDiagonal();
+    scale = scale.cwiseProduct(balancing(prescaled));
+  }
+  const Eigen::MatrixXd a = scale.cwiseInverse().asDiagonal() * model.a * scale.asDiagonal();
+  const Eigen::MatrixXd b = scale.cwiseInverse().asDiagonal() * model.b;
+  const Eigen::MatrixXd c = model.c * scale.asDiagonal();
+  // The complex Schur-based solver: Eigen's real EigenSolver loses 1e-8 in the eigenvectors of
+  // the window example's lightly damped pairs, the complex one 1e-13 (checked against a
+  // per-frequency LU solve).
+  Eigen::ComplexEigenSolver<Eigen::MatrixXcd> eigen(a.cast<Complex>());
+  bool diagonal = eigen.info() == Eigen::Success;
+  Eigen::MatrixXcd left, right;
+  Eigen::VectorXcd poles;
+  if (diagonal) {
+    const Eigen::MatrixXcd w = eigen.eigenvectors();
+    Eigen::PartialPivLU<Eigen::MatrixXcd> lu(w);
+    const double condition = lu.rcond() > 0 ? 1.0 / lu.rcond() : INFINITY;
+    diagonal = condition < 1e10;
+    if (diagonal) {
+      left = c.cast<Complex>() * w;
+      right = lu.solve(b.cast<Complex>());
+      poles = eigen.eigenvalues();
+    }
+  }
+  for (const double f : frequencies_hz) {
+    const Complex s(0, 2 * M_PI * f);
+    if (diagonal) {
+      const Eigen::VectorXcd inverse = (s - poles.array()).inverse().matrix();
+      out.push_back(left * inverse.asDiagonal() * right + model.d.cast<Complex>());
+    } else {
+      const Eigen::MatrixXcd shifted = s * Eigen::MatrixXcd::Identity(states, states) - a.cast<Complex>();
+      out.push_back(c.cast<Complex>() * shifted.partialPivLu().solve(b.cast<Complex>()) +
+                    model.d.cast<Complex>());
+    }
+  }
+  return out;
+}
+
+std::vector<Eigen::MatrixXcd> full_frequency_response(const Model& model, const System& system,
+                                                      const StateSpaceOptions& options,
+                                                      const std::vector<double>& frequencies_hz) {
+  for (const std::string& name : options.inputs)
+    if (name == "coriolis")
+      throw InputError("input 'coriolis'", "exists only in a reduced model", "leave it out of a full FRF");
+  for (const std::string& name : options.outputs)
+    if (name == "modal")
+      throw InputError("output 'modal'", "exists only in a reduced model", "leave it out of a full FRF");
+  // The reduced model is only needed for the input list's bookkeeping: a one-vector basis.
+  ReducedModel none;
+  none.basis = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(system.size()), 0);
+  none.casing_inertia.resize(0, 6);
+  none.coriolis.resize(0, 0);
+  const TransducerMatrices transducers = transducer_matrices(model, system);
+  const InputColumns inputs = input_columns(model, system, none, transducers, options, true);
+  const OutputRows outputs = output_rows(model, system, none, transducers, options);
+  const SparseMatrix stiffness = system.operating_stiffness(options.mass_flow, options.pressure);
+  const SparseMatrix damping = options.mass_flow * system.coriolis.free + system.damping.free;
+  const Eigen::MatrixXcd loads = inputs.full.cast<Complex>();
+  std::vector<Eigen::MatrixXcd> out;
+  Eigen::KLU<Eigen::SparseMatrix<Complex>> solver;
+  for (const double f : frequencies_hz) {
+    const double omega = 2 * M_PI * f;
+    const Eigen::SparseMatrix<Complex> dynamic = stiffness.cast<Complex>() +
+                                                 Complex(0, omega) * damping.cast<Complex>() -
+                                                 (omega * omega) * system.mass.free.cast<Complex>();
+    solver.compute(dynamic);
+    if (solver.info() != Eigen::Success) {
+      throw NumericalError("frequency response",
+                           "the dynamic stiffness is singular at " + detail::format_number(f) + " Hz",
+                           "move the frequency off an undamped resonance, or add damping");
+    }
+    const Eigen::MatrixXcd response = solver.solve(loads);
+    Eigen::MatrixXcd g = outputs.full.cast<Complex>() * response;
+    for (Eigen::Index i = 0; i < g.rows(); ++i) {
+      if (!outputs.acceleration[static_cast<std::size_t>(i)])
+        continue;
+      g.row(i) *= -(omega * omega);  // q'' = -omega^2 q
+      for (Eigen::Index j = 0; j < g.cols(); ++j) {
+        if (!inputs.casing[static_cast<std::size_t>(j)])
+          continue;
+        const int axis = static_cast<int>(
+            std::find(kCasingInputs, kCasingInputs + 6, inputs.names[static_cast<std::size_t>(j)]) -
+            kCasingInputs);
+        g(i, j) += outputs.casing(i, axis);
+      }
+    }
+    out.push_back(std::move(g));
+  }
+  return out;
+}
+
+double percussion_height(const ReducedModel& reduced, int mode, int axis, const Eigen::Vector3d& direction) {
+  if (mode < 0 || mode >= reduced.size() || axis < 0 || axis > 2) {
+    throw InputError(
+        "percussion point",
+        "mode " + std::to_string(mode + 1) + " or axis " + std::to_string(axis) + " is out of range",
+        "give a mode of the basis and an axis 0 (x), 1 (y) or 2 (z)");
+  }
+  // Moving the reference by h d adds h F_t . (d x e_axis) to the rotation column (x0 = T x0').
+  const Eigen::Vector3d lever = direction.cross(Eigen::Vector3d::Unit(axis));
+  const double slope = reduced.casing_inertia.row(mode).head<3>().dot(lever);
+  const double value = reduced.casing_inertia(mode, 3 + axis);
+  const double scale = reduced.casing_inertia.row(mode).cwiseAbs().maxCoeff();
+  if (!(std::abs(slope) > 1e-12 * scale)) {
+    throw InputError(
+        "percussion point",
+        "moving the reference along this direction does not change the rotation's influence on mode " +
+            std::to_string(mode + 1),
+        "choose another direction or mode");
+  }
+  return -value / slope;
+}
+
+}  // namespace cmfm
