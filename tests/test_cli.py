@@ -877,3 +877,43 @@ def test_statespace_into_a_missing_directory_leaves_nothing(cmfm, tmp_path):
         status, out, err = run(cmfm, "statespace", WINDOW, "--inputs", "M_act", "--outputs", "y_act", "-o", target)
         assert status == 2 and "could not be written" in err, err
     assert not (tmp_path / "missing").exists()
+
+
+def test_reduced_transmissibility_matches_the_full_model(cmfm, tmp_path):
+    """Issue 5: with static correction, the 20-mode model's transmissibilities from a0 to y_cor
+    and y_act match the full FRF below the highest retained mode within 1 % of each transfer
+    function's largest value; without the correction they are worse."""
+    model = tmp_path / "window_damped.yaml"
+    # The same window with light stiffness-proportional damping (zeta = beta omega / 2: 1.2e-4 at
+    # the swing mode, 8e-3 at the 20th mode), which both the full and the reduced model carry.
+    model.write_text(f"cmfm_model: 1\ninclude: [{WINDOW}]\ndamping: {{rayleigh: {{alpha: 0, beta: 1e-6}}}}\n")
+    errors = {}
+    largest_overall = 0
+    for correction in (True, False):
+        for output in ("y_cor", "y_act"):
+            for axis in ("y", "Rx", "Rz"):
+                args = ["frf", model, "--in", f"a0.{axis}", "--out", output, "--f", "1:2000:200", "--method", "both",
+                        "--damping", "rayleigh", "--json"] + (["--static-correction"] if correction else [])
+                status, out, err = run(cmfm, *args)
+                assert status == 0, err
+                points = json.loads(out)["points"]
+                full = np.array([complex(p["full"]["re"], p["full"]["im"]) for p in points])
+                reduced = np.array([complex(p["reduced"]["re"], p["reduced"]["im"]) for p in points])
+                largest = np.abs(full).max()
+                largest_overall = max(largest_overall, largest)
+                # Also the error at 1 Hz relative to |G| there (quasi-static: the residual
+                # flexibility the correction adds).
+                errors[(correction, output, axis)] = (np.abs(reduced - full).max() / largest, largest,
+                                                      abs(reduced[0] / full[0] - 1))
+    for (correction, output, axis), (error, largest, _) in errors.items():
+        if largest < 1e-6 * largest_overall:
+            continue  # zero by symmetry (checked in test_transmissibility_directions_at_zero_flow)
+        if correction:
+            assert error < 0.01, (output, axis, error)
+    seen = [(o, a) for (c, o, a), (e, l, q) in errors.items() if c and l >= 1e-6 * largest_overall]
+    print("reduced vs full (max error / max |G| over 1-2000 Hz; relative error at 1 Hz), with / without correction:",
+          {f"{o}<-a0.{a}": [f"{errors[(True, o, a)][0]:.1e}", f"{errors[(False, o, a)][0]:.1e}",
+                            f"{errors[(True, o, a)][2]:.1e}", f"{errors[(False, o, a)][2]:.1e}"] for o, a in seen})
+    # The correction's gain shows at low frequency, where the truncated modes' static part is
+    # not small against the response (the peaks, Q ~ 4000, dominate the band-relative error).
+    assert all(errors[(True, o, a)][2] < 0.1 * errors[(False, o, a)][2] for o, a in seen)
