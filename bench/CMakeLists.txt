@@ -15,3 +15,8 @@ target_compile_options(load_bench PRIVATE -Wall -Wextra -Wpedantic -Werror)
 add_executable(coriolis_bench coriolis_bench.cpp)
 target_link_libraries(coriolis_bench PRIVATE cmfm::cmfm)
 target_compile_options(coriolis_bench PRIVATE -Wall -Wextra -Wpedantic -Werror)
+
+# Reduced state space of a 1e5-DOF model and a 2 x 6 frequency response at 1e4 frequencies (issue 5).
+add_executable(state_space_bench state_space_bench.cpp)
+target_link_libraries(state_space_bench PRIVATE cmfm::cmfm)
+target_compile_options(state_space_bench PRIVATE -Wall -Wextra -Wpedantic -Werror)

@@ -29,4 +29,4 @@ fi
 # numpy/scipy are independent oracles in tests and the comparison in benchmarks; pytest and
 # PyYAML run the command-line tests.
 python3 -c "import numpy, scipy, pytest, yaml" 2>/dev/null ||
-  python3 -m pip install --quiet numpy scipy pytest pyyaml
+  python3 -m pip install --quiet numpy scipy pytest pyyaml control
