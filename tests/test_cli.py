@@ -917,3 +917,45 @@ def test_reduced_transmissibility_matches_the_full_model(cmfm, tmp_path):
     # The correction's gain shows at low frequency, where the truncated modes' static part is
     # not small against the response (the peaks, Q ~ 4000, dominate the band-relative error).
     assert all(errors[(True, o, a)][2] < 0.1 * errors[(False, o, a)][2] for o, a in seen)
+
+
+def test_accelerometer_output_has_the_casing_feedthrough(cmfm, tmp_path):
+    """An accelerometer reads g q'' + g0 a0: at low frequency the tube moves with the casing, so
+    a0.y -> acc tends to 1 (the feedthrough D), and the reduced model follows the full one."""
+    model = tmp_path / "window_accelerometer.yaml"
+    model.write_text(f"cmfm_model: 1\ninclude: [{WINDOW}]\ndamping: {{rayleigh: {{alpha: 0, beta: 1e-6}}}}\n"
+                     "sensors:\n  acc: {acceleration: window.s1, direction: [0, 1, 0]}\n")
+    status, out, err = run(cmfm, "frf", model, "--in", "a0.y", "--out", "acc", "--f", "0.01:300:4", "--damping",
+                           "rayleigh", "--json")
+    assert status == 0, err
+    points = json.loads(out)["points"]
+    for p in points:
+        full, reduced = complex(p["full"]["re"], p["full"]["im"]), complex(p["reduced"]["re"], p["reduced"]["im"])
+        # 20 modes without correction: the truncated modes' mass shows as ~1e-3 above the swing mode.
+        assert abs(reduced / full - 1) < 2e-3, p
+    # 0.01 Hz: (f / f1)^2 = 6e-8 from rigid.
+    assert complex(points[0]["full"]["re"], points[0]["full"]["im"]) == pytest.approx(1, abs=1e-6)
+    path = tmp_path / "acc.json"
+    status, out, err = run(cmfm, "statespace", model, "--inputs", "a0.y,a0.x", "--outputs", "acc,s1", "-o", path)
+    assert status == 0, err
+    doc = json.loads(path.read_text())
+    assert doc["output_units"] == ["m/s^2", "m"] and doc["input_units"] == ["m/s^2", "m/s^2"]
+    d = np.array(doc["D"])
+    assert d[1].tolist() == [0, 0]  # a displacement sensor has no feedthrough without correction
+    assert abs(d[0, 0]) > 0.1  # the accelerometer's direct reading of a0.y (its rigid part)
+
+
+def test_coriolis_input_is_the_coriolis_force_of_the_actuation_mode(cmfm, tmp_path):
+    directory = tmp_path / "reduced"
+    status, out, err = run(cmfm, "coriolis", WINDOW, "--mode", "3", "--sensors", "s1,s2", "--reduced", directory)
+    assert status == 0, err
+    import scipy.io
+    c_red = np.asarray(scipy.io.mmread(directory / "C_red.mtx"))
+    path = tmp_path / "ss.json"
+    status, out, err = run(cmfm, "statespace", WINDOW, "--inputs", "coriolis", "--coriolis-mode", "3", "--outputs",
+                           "y_cor", "-o", path)
+    assert status == 0, err
+    b = np.array(json.loads(path.read_text())["B"])
+    # B = [0; -C_red e_3]: the force pattern a unit modal velocity of the twist mode makes per kg/s.
+    assert np.allclose(b[20:, 0], -c_red[:, 2], rtol=0, atol=1e-12 * np.abs(c_red).max())
+    assert not b[:20].any()
