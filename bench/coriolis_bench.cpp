@@ -19,17 +19,11 @@
 #include <fstream>
 #include <sstream>
 
+#include "bench_support.hpp"
 #include "cmfm/cmfm.hpp"
-#include "serpentine.hpp"
-
-namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds(Clock::time_point since) {
-  return std::chrono::duration<double>(Clock::now() - since).count();
-}
-
-}  // namespace
+using bench::seconds_since;
 
 int main(int argc, char** argv) {
   const double target_dofs = argc > 1 ? std::atof(argv[1]) : 1e5;
@@ -38,22 +32,8 @@ int main(int argc, char** argv) {
   const int legs = std::max(2, static_cast<int>(target_dofs / 6 / 50));
   const std::string path = (std::filesystem::temp_directory_path() / "cmfm_coriolis_bench.yaml").string();
   {
-    // Sensors on the middle leg; every fourth bend clamped to the casing (a support frame), so
-    // that the long meander keeps its lowest frequencies well above zero.
-    std::ostringstream points, attach;
-    const std::string middle = std::to_string(legs / 2) + " * (leg + (pi/2 - 2) * R)";
-    points << "    points: {a: {arc_length: " << middle << " + 0.3 * leg}, b: {arc_length: " << middle
-           << " + 0.7 * leg}";
-    attach << "casing:\n  attach: [";
-    for (int corner = 4; corner < 2 * legs; corner += 4) {
-      points << ", c" << corner << ": {corner: " << corner << "}";
-      attach << (corner > 4 ? ", " : "") << "meander.c" << corner;
-    }
-    points << "}\n";
-    attach << "]\nsensors:\n  s1: {relative: [meander.a, casing], direction: [0, 0, 1]}\n"
-              "  s2: {relative: [meander.b, casing], direction: [0, 0, 1]}\n";
     std::ofstream out(path);
-    bench::write_serpentine(out, legs, points.str(), attach.str());
+    bench::write_supported_serpentine(out, legs);
   }
   const cmfm::ModelFile file = cmfm::load_model_file(path);
   std::filesystem::remove(path);
@@ -65,7 +45,7 @@ int main(int argc, char** argv) {
   modal.pressure = pressure;
   auto start = Clock::now();
   const cmfm::ModalBasis undamped = cmfm::undamped_modes(system, modal);
-  const double undamped_s = seconds(start);
+  const double undamped_s = seconds_since(start);
 
   cmfm::CoriolisModeOptions options;
   options.count = count;
@@ -73,28 +53,28 @@ int main(int argc, char** argv) {
   const cmfm::ModalBasis basis_modes = cmfm::undamped_modes(system, modal);
   const cmfm::ReducedModel plain = cmfm::reduce(system, basis_modes.shapes);
   const auto plain_modes = cmfm::coriolis_modes(plain, {0.1, pressure}, options);
-  const double projection_plain_s = seconds(start);
+  const double projection_plain_s = seconds_since(start);
 
   start = Clock::now();
   cmfm::ModalOptions with_correction = modal;
   with_correction.coriolis_correction = correction;
   const cmfm::ModalBasis corrected_modes = cmfm::undamped_modes(system, with_correction);
-  const double step_modes_s = seconds(start);
+  const double step_modes_s = seconds_since(start);
   auto step = Clock::now();
   const Eigen::MatrixXd corrected_basis = cmfm::coriolis_corrected_basis(system, corrected_modes, correction);
-  const double step_basis_s = seconds(step);
+  const double step_basis_s = seconds_since(step);
   step = Clock::now();
   const cmfm::ReducedModel reduced = cmfm::reduce(system, corrected_basis);
-  const double step_reduce_s = seconds(step);
+  const double step_reduce_s = seconds_since(step);
   step = Clock::now();
   const auto projected = cmfm::coriolis_modes(reduced, {0.1, pressure}, options);
-  const double step_solve_s = seconds(step);
-  const double projection_s = seconds(start);
+  const double step_solve_s = seconds_since(step);
+  const double projection_s = seconds_since(start);
 
   options.target_hz = undamped.frequency_hz(count / 2);
   start = Clock::now();
   const auto sparse = cmfm::coriolis_modes_sparse(system, {0.1, pressure}, options);
-  const double sparse_s = seconds(start);
+  const double sparse_s = seconds_since(start);
   // The same mode from both: the one nearest the target.
   auto nearest = [&](const std::vector<cmfm::CoriolisMode>& modes) {
     std::size_t best = 0;
@@ -113,7 +93,7 @@ int main(int argc, char** argv) {
   sweep_options.modes.count = count;
   start = Clock::now();
   const cmfm::FlowSweep sweep = cmfm::sweep_flow(reduced, flows, pressure, sweep_options);
-  const double sweep_s = seconds(start);
+  const double sweep_s = seconds_since(start);
 
   std::printf(
       "{\"dofs\": %zu, \"modes\": %d, \"correction\": %d, \"undamped_s\": %.3f, \"projection_s\": %.3f, "

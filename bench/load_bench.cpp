@@ -14,8 +14,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "bench_support.hpp"
 #include "cmfm/cmfm.hpp"
-#include "serpentine.hpp"
 
 int main(int argc, char** argv) {
   const double target_dofs = argc > 1 ? std::atof(argv[1]) : 1e6;

@@ -17,13 +17,15 @@
 #include <fstream>
 #include <sstream>
 
+#include "bench_support.hpp"
 #include "cmfm/cmfm.hpp"
-#include "serpentine.hpp"
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
+double seconds_since(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
 
 }  // namespace
 
@@ -34,20 +36,8 @@ int main(int argc, char** argv) {
   const int legs = std::max(8, static_cast<int>(target_dofs / 6 / 50));
   const std::string path = (std::filesystem::temp_directory_path() / "cmfm_state_space_bench.yaml").string();
   {
-    std::ostringstream points, attach;
-    const std::string middle = std::to_string(legs / 2) + " * (leg + (pi/2 - 2) * R)";
-    points << "    points: {a: {arc_length: " << middle << " + 0.3 * leg}, b: {arc_length: " << middle
-           << " + 0.7 * leg}";
-    attach << "casing:\n  attach: [";
-    for (int corner = 4; corner < 2 * legs; corner += 4) {
-      points << ", c" << corner << ": {corner: " << corner << "}";
-      attach << (corner > 4 ? ", " : "") << "meander.c" << corner;
-    }
-    points << "}\n";
-    attach << "]\nsensors:\n  s1: {relative: [meander.a, casing], direction: [0, 0, 1]}\n"
-              "  s2: {relative: [meander.b, casing], direction: [0, 0, 1]}\n";
     std::ofstream out(path);
-    bench::write_serpentine(out, legs, points.str(), attach.str());
+    bench::write_supported_serpentine(out, legs);
   }
   const cmfm::ModelFile file = cmfm::load_model_file(path);
   std::filesystem::remove(path);
@@ -58,7 +48,7 @@ int main(int argc, char** argv) {
   modal.pressure = 1e5;
   auto start = Clock::now();
   const cmfm::ModalBasis modes = cmfm::undamped_modes(system, modal);
-  const double modes_s = seconds(start);
+  const double modes_s = seconds_since(start);
 
   cmfm::StateSpaceOptions options;
   options.inputs = {"a0"};
@@ -68,20 +58,22 @@ int main(int argc, char** argv) {
   start = Clock::now();
   const cmfm::ReducedModel reduced = cmfm::reduce(system, modes.shapes);
   const cmfm::StateSpace plain = cmfm::state_space(file.model, system, reduced, options);
-  const double state_space_s = seconds(start);
+  const double state_space_s = seconds_since(start);
   options.static_correction = true;
   start = Clock::now();
   const cmfm::ReducedModel reduced_again = cmfm::reduce(system, modes.shapes);
   const cmfm::StateSpace corrected = cmfm::state_space(file.model, system, reduced_again, options);
-  const double corrected_s = seconds(start);
+  const double corrected_s = seconds_since(start);
 
   std::vector<double> frequencies(10000);
-  for (std::size_t i = 0; i < frequencies.size(); ++i) frequencies[i] = 1.0 + 1999.0 * static_cast<double>(i) / 9999.0;
+  for (std::size_t i = 0; i < frequencies.size(); ++i)
+    frequencies[i] = 1.0 + 1999.0 * static_cast<double>(i) / 9999.0;
   start = Clock::now();
   const std::vector<Eigen::MatrixXcd> response = cmfm::frequency_response(corrected, frequencies);
-  const double frf_s = seconds(start);
+  const double frf_s = seconds_since(start);
   if (!mat_file.empty()) {
-    cmfm::write_mat_file(mat_file, {{"A", corrected.a}, {"B", corrected.b}, {"C", corrected.c}, {"D", corrected.d}});
+    cmfm::write_mat_file(mat_file,
+                         {{"A", corrected.a}, {"B", corrected.b}, {"C", corrected.c}, {"D", corrected.d}});
     // The first and last response, for the comparison script.
     Eigen::MatrixXd sample(2, 4);
     sample << response.front()(0, 2).real(), response.front()(0, 2).imag(), response.back()(0, 2).real(),
