@@ -430,11 +430,15 @@ def test_export_format(cmfm, tmp_path):
     assert not (tmp_path / "m").exists()
 
 
-@pytest.mark.parametrize("command", [[], ["check"], ["modes"], ["export"]])
+@pytest.mark.parametrize("command", [[], ["check"], ["modes"], ["export"], ["coriolis"], ["sweep"], ["statespace"], ["frf"],
+                                     ["percussion"]])
 def test_help(cmfm, command):
     status, out, err = run(cmfm, *command, "--help")
     assert status == 0, err
     assert "Usage" in out or "usage" in out.lower(), out
+    if not command:
+        for name in ("check", "modes", "export", "coriolis", "sweep", "statespace", "frf", "percussion"):
+            assert name in out, name
 
 
 @pytest.mark.parametrize(
