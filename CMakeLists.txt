@@ -57,6 +57,7 @@ add_library(cmfm
   src/modal/phase_difference.cpp
   src/modal/flow_sweep.cpp
   src/modal/state_space.cpp
+  src/control/lti.cpp
   src/io/mat_file.cpp
   src/io/matrix_market.cpp
   src/io/tube_path.cpp
