@@ -786,7 +786,7 @@ void Loader::build_tubes() {
     if (polyline_length / path.max_element_length > 2e6) {
       fail(child(value, "max_element_length"),
            what + " would have about " +
-               std::to_string(static_cast<long>(polyline_length / path.max_element_length)) +
+               detail::format_number(polyline_length / path.max_element_length, 3) +
                " elements (limit 2e6)",
            "choose a larger max_element_length");
     }
