@@ -46,6 +46,10 @@ struct LoadOptions {
   bool strict = false;
   /// Largest accepted file size [bytes].
   std::size_t max_file_size = 64u << 20;
+  /// Largest number of elements one tube path may be discretised into (its polyline length over
+  /// max_element_length): a guard against a unit slip (mm for m) that would exhaust memory. The
+  /// loader's fuzz target lowers it so that it tests parsing, not large meshes.
+  double max_elements = 2e6;
 };
 
 /// Operating point of the meter: mass flow [kg/s] and gauge pressure [Pa].

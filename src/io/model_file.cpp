@@ -783,11 +783,10 @@ void Loader::build_tubes() {
     double polyline_length = 0;
     for (std::size_t i = 0; i + 1 < path.corners.size(); ++i)
       polyline_length += (path.corners[i + 1] - path.corners[i]).norm();
-    if (polyline_length / path.max_element_length > 2e6) {
+    if (polyline_length / path.max_element_length > options_.max_elements) {
       fail(child(value, "max_element_length"),
-           what + " would have about " +
-               detail::format_number(polyline_length / path.max_element_length, 3) +
-               " elements (limit 2e6)",
+           what + " would have about " + detail::format_number(polyline_length / path.max_element_length, 3) +
+               " elements (limit " + detail::format_number(options_.max_elements, 3) + ")",
            "choose a larger max_element_length");
     }
     // Generic sections have no diameter: they are still checked for crossing centre lines.

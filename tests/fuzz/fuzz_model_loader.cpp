@@ -12,6 +12,9 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   cmfm::LoadOptions options;
   options.max_file_size = 1u << 20;
+  // Mutated numbers easily ask for a legal but large mesh (a 300 m window of 2 mm elements) that
+  // takes seconds to build under the sanitizers and reads as a hang: the target tests parsing.
+  options.max_elements = 1e4;
   try {
     const cmfm::ModelFile file =
         cmfm::parse_model_text(std::string(reinterpret_cast<const char*>(data), size), "fuzz.yaml", options);
