@@ -284,7 +284,10 @@ StateSpaceModel feedback(const StateSpaceModel& plant, const StateSpaceModel& co
   }
   Eigen::MatrixXd output_on_states(p, n + nk);
   output_on_states << plant.C, sigma * plant.D * controller.C;
-  const Eigen::MatrixXd output_states = loop_lu.solve(output_on_states);  // y = Cy X + Dy r
+  // y = Cy X + Dy r. (Eigen's triangular solve reads element (0, 0) of an empty right-hand
+  // side, undefined behaviour that UBSan reports: static gains have no states.)
+  const Eigen::MatrixXd output_states =
+      n + nk > 0 ? Eigen::MatrixXd(loop_lu.solve(output_on_states)) : Eigen::MatrixXd(p, 0);
   const Eigen::MatrixXd output_reference = loop_lu.solve(plant.D);
   // u = r + sigma (Ck xk + Dk y).
   Eigen::MatrixXd input_states = sigma * controller.D * output_states;
@@ -466,6 +469,8 @@ StateSpaceModel c2d(const StateSpaceModel& model, double sample_time, Discretisa
     }
     scale = 2 * M_PI * f / std::tan(M_PI * f * sample_time);
   }
+  if (n == 0)
+    return out;  // a static gain is the same in discrete time (and empty solves are UB in Eigen)
   const double h = 2.0 / scale;
   const Eigen::MatrixXd identity = Eigen::MatrixXd::Identity(n, n);
   const Eigen::PartialPivLU<Eigen::MatrixXd> lu(identity - 0.5 * h * model.A);
