@@ -235,12 +235,18 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
     const auto start = std::chrono::steady_clock::now();
     cmfm::CoriolisModeOptions options;
     options.count = count;
-    // Target the mode's undamped frequency so that the shift-invert finds it and its neighbours.
-    cmfm::ModalOptions undamped;
-    undamped.count = std::min<int>(count, static_cast<int>(system.size()) - 1);
-    undamped.pressure = pressure;
-    progress.stage("solving for the target frequency");
-    const cmfm::ModalBasis targets = cmfm::undamped_modes(system, undamped, progress.callback());
+    // Target the mode's undamped frequency so that the shift-invert finds it and its neighbours
+    // (the projection's basis has it already).
+    cmfm::ModalBasis targets;
+    if (reduced) {
+      targets = reduced->modes;
+    } else {
+      cmfm::ModalOptions undamped;
+      undamped.count = std::min<int>(count, static_cast<int>(system.size()) - 1);
+      undamped.pressure = pressure;
+      progress.stage("solving for the target frequency");
+      targets = cmfm::undamped_modes(system, undamped, progress.callback());
+    }
     options.target_hz = targets.frequency_hz(std::min(index, targets.count() - 1));
     options.count = std::min<int>(count, static_cast<int>(system.size()) - 1);
     progress.stage("solving the quadratic eigenproblem (sparse)");

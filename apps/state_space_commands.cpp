@@ -306,12 +306,9 @@ int run_percussion(const Common& common, const PercussionArgs& args) {
                  {"direction", {direction.x(), direction.y(), direction.z()}},
                  {"height_m", height},
                  {"percussion_point_m", {point.x(), point.y(), point.z()}},
-                 {"F_dis_row", std::vector<double>(6)}};
-  json doc = out;
-  for (int k = 0; k < 6; ++k)
-    doc["F_dis_row"][static_cast<std::size_t>(k)] = s.reduced.model.casing_inertia(mode, k);
+                 {"F_dis_row", matrix_json(s.reduced.model.casing_inertia.row(mode))[0]}};
   if (common.json) {
-    std::cout << doc.dump(2) << "\n";
+    std::cout << out.dump(2) << "\n";
     return 0;
   }
   std::printf(

@@ -799,14 +799,7 @@ class ExportMatrixMarket : public testing::Test {
     fs::permissions(directory_, fs::perms::owner_all, fs::perm_options::add, ignored);
     fs::remove_all(directory_, ignored);
   }
-  std::vector<std::string> partial_files() const {
-    std::vector<std::string> out;
-    for (const auto& entry : fs::recursive_directory_iterator(directory_)) {
-      if (entry.path().string().find(".partial") != std::string::npos)
-        out.push_back(entry.path().string());
-    }
-    return out;
-  }
+  std::vector<std::string> partial_files() const { return test::partial_files(directory_); }
   fs::path directory_;
 };
 

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "cmfm/cmfm.hpp"
+#include "test_support.hpp"
 
 namespace cmfm::test {
 namespace {
@@ -41,14 +42,7 @@ class MatFile : public testing::Test {
     std::error_code ignored;
     fs::remove_all(directory_, ignored);
   }
-  std::vector<std::string> partial_files() const {
-    std::vector<std::string> out;
-    for (const auto& entry : fs::recursive_directory_iterator(directory_)) {
-      if (entry.path().string().find(".partial") != std::string::npos)
-        out.push_back(entry.path().string());
-    }
-    return out;
-  }
+  std::vector<std::string> partial_files() const { return test::partial_files(directory_); }
   std::string path(const std::string& name) const { return (directory_ / name).string(); }
   fs::path directory_;
 };

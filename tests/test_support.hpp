@@ -2,12 +2,23 @@
 #pragma once
 
 #include <cmath>
+#include <filesystem>
 #include <string>
 #include <vector>
 
 #include "cmfm/cmfm.hpp"
 
 namespace cmfm::test {
+
+/// The "*.partial" files left anywhere under `directory` (an atomic write must leave none).
+inline std::vector<std::string> partial_files(const std::filesystem::path& directory) {
+  std::vector<std::string> out;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(directory)) {
+    if (entry.path().string().find(".partial") != std::string::npos)
+      out.push_back(entry.path().string());
+  }
+  return out;
+}
 
 enum class End { free, pinned, clamped };
 

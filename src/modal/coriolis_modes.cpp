@@ -314,8 +314,7 @@ std::vector<CoriolisMode> coriolis_modes_sparse(const System& system, const Oper
   const Eigen::MatrixXcd vectors = solver.eigenvectors();
   std::vector<CoriolisMode> modes;
   const ComplexSparse k = stiffness.cast<Complex>(), c = damping.cast<Complex>(), mc = mass.cast<Complex>();
-  for (const Eigen::Index i :
-       select(eigenvalues, omega0 * (options.target_hz > 0 ? 1.0 : 1.0), options.count)) {
+  for (const Eigen::Index i : select(eigenvalues, omega0, options.count)) {
     CoriolisMode mode;
     mode.eigenvalue = eigenvalues[i];
     mode.shape = vectors.col(i).head(n);

@@ -2,7 +2,6 @@
 
 #include <Eigen/Dense>
 #include <Eigen/KLUSupport>
-#include <algorithm>
 #include <cmath>
 #include <complex>
 
@@ -21,9 +20,9 @@ using Complex = std::complex<double>;
 // An input as a force pattern on the free DOFs (full) and on the basis (reduced).
 struct InputColumns {
   std::vector<std::string> names, units;
-  Eigen::MatrixXd full;      // n x inputs (empty columns for "coriolis": reduced only)
-  Eigen::MatrixXd reduced;   // m x inputs
-  std::vector<bool> casing;  // a0 inputs
+  Eigen::MatrixXd full;     // n x inputs (empty columns for "coriolis": reduced only)
+  Eigen::MatrixXd reduced;  // m x inputs
+  Eigen::MatrixXd casing;   // 6 x inputs: e_k for input a0.k, zero for the others
 };
 
 struct OutputRows {
@@ -58,13 +57,14 @@ InputColumns input_columns(const Model& model, const System& system, const Reduc
   const Eigen::MatrixXd casing_reduced = -Eigen::MatrixXd(reduced.casing_inertia) * transform;
   InputColumns out;
   std::vector<Eigen::VectorXd> full, small;
+  std::vector<int> axes;  // the casing axis of an a0 input, -1 for the others
   auto add = [&](const std::string& name, const std::string& unit, Eigen::VectorXd f, Eigen::VectorXd z,
-                 bool casing) {
+                 int casing_axis) {
     out.names.push_back(name);
     out.units.push_back(unit);
     full.push_back(std::move(f));
     small.push_back(std::move(z));
-    out.casing.push_back(casing);
+    axes.push_back(casing_axis);
   };
   for (const std::string& name : options.inputs) {
     if (name == "a0" || name.rfind("a0.", 0) == 0) {
@@ -74,7 +74,7 @@ InputColumns input_columns(const Model& model, const System& system, const Reduc
           continue;
         found = true;
         add(kCasingInputs[k], k < 3 ? "m/s^2" : "rad/s^2",
-            need_full ? Eigen::VectorXd(casing_load.col(k)) : Eigen::VectorXd(), casing_reduced.col(k), true);
+            need_full ? Eigen::VectorXd(casing_load.col(k)) : Eigen::VectorXd(), casing_reduced.col(k), k);
       }
       if (!found) {
         throw InputError("input '" + name + "'", "is not a casing acceleration",
@@ -89,15 +89,19 @@ InputColumns input_columns(const Model& model, const System& system, const Reduc
       add("coriolis", "N/(kg/s)",
           need_full ? Eigen::VectorXd(-(system.coriolis.free * reduced.basis.col(options.coriolis_mode)))
                     : Eigen::VectorXd(),
-          -reduced.coriolis.col(options.coriolis_mode), false);
+          -reduced.coriolis.col(options.coriolis_mode), -1);
     } else {
       const Eigen::Index index = transducers.input(name);
       const bool actuator = index < static_cast<Eigen::Index>(model.actuators().size());
       const Eigen::VectorXd f = transducers.input_free.col(index);
-      add(name, actuator ? "N" : "weighted N", f, reduced.basis.transpose() * f, false);
+      add(name, actuator ? "N" : "weighted N", f, reduced.basis.transpose() * f, -1);
     }
   }
   out.full = Eigen::MatrixXd(need_full ? n : 0, static_cast<Eigen::Index>(full.size()));
+  out.casing = Eigen::MatrixXd::Zero(6, static_cast<Eigen::Index>(axes.size()));
+  for (std::size_t j = 0; j < axes.size(); ++j)
+    if (axes[j] >= 0)
+      out.casing(axes[j], static_cast<Eigen::Index>(j)) = 1.0;
   out.reduced = Eigen::MatrixXd(m, static_cast<Eigen::Index>(small.size()));
   for (std::size_t j = 0; j < full.size(); ++j) {
     if (need_full)
@@ -203,14 +207,7 @@ StateSpace state_space(const Model& model, const System& system, const ReducedMo
       out.c.row(i).head(m) = -on_z.row(i) * stiffness;
       out.c.row(i).tail(m) = -on_z.row(i) * damping;
       out.d.row(i) = on_z.row(i) * inputs.reduced;
-      for (Eigen::Index j = 0; j < q; ++j) {
-        if (!inputs.casing[static_cast<std::size_t>(j)])
-          continue;
-        const int axis = static_cast<int>(
-            std::find(kCasingInputs, kCasingInputs + 6, inputs.names[static_cast<std::size_t>(j)]) -
-            kCasingInputs);
-        out.d(i, j) += outputs.casing(i, axis);
-      }
+      out.d.row(i) += outputs.casing.row(i) * inputs.casing;
     } else {
       out.c.row(i).head(m) = on_z.row(i);
     }
@@ -390,14 +387,7 @@ std::vector<Eigen::MatrixXcd> full_frequency_response(const Model& model, const 
       if (!outputs.acceleration[static_cast<std::size_t>(i)])
         continue;
       g.row(i) *= -(omega * omega);  // q'' = -omega^2 q
-      for (Eigen::Index j = 0; j < g.cols(); ++j) {
-        if (!inputs.casing[static_cast<std::size_t>(j)])
-          continue;
-        const int axis = static_cast<int>(
-            std::find(kCasingInputs, kCasingInputs + 6, inputs.names[static_cast<std::size_t>(j)]) -
-            kCasingInputs);
-        g(i, j) += outputs.casing(i, axis);
-      }
+      g.row(i) += (outputs.casing.row(i) * inputs.casing).cast<Complex>();
     }
     out.push_back(std::move(g));
   }
