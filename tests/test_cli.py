@@ -722,6 +722,9 @@ def test_sweep_over_density_follows_the_time_lag(cmfm):
     (["sweep", EXAMPLE], "exactly one of --flow and --density"),
     (["sweep", EXAMPLE, "--density", "1:2:3", "--fluid", "oil"], "is not a fluid of the model"),
     (["sweep", EXAMPLE, "--density", "-1:2:3"], "density"),
+    (["sweep", EXAMPLE, "--flow", "0:1:3", "--mode", "1"], "go together"),
+    (["sweep", EXAMPLE, "--flow", "0:1:3", "--count", "0"], "must be at least 1"),
+    (["coriolis", WINDOW, "--mode", "3", "--sensors", "s1,s2", "--basis", "-1"], "must not be negative"),
 ])
 def test_coriolis_and_sweep_bad_arguments(cmfm, args, expected):
     status, out, err = run(cmfm, *args)
@@ -868,6 +871,10 @@ def test_percussion_point_removes_the_rotation_coupling(cmfm, tmp_path):
     (["frf", WINDOW, "--in", "M_act", "--out", "y_act", "--f", "1:10:3", "--method", "exact"], "use reduced, full or both"),
     (["percussion", WINDOW, "--axis", "w"], "is not x, y or z"),
     (["percussion", WINDOW, "--mode", "40"], "not one of the computed modes"),
+    (["percussion", WINDOW, "--direction", "0,0,0"], "is zero"),
+    (["frf", WINDOW, "--in", "M_act", "--out", "y_act", "--f", "-1:10:3"], "negative frequency"),
+    (["frf", WINDOW, "--in", "M_act", "--out", "modal", "--f", "1:10:3", "--method", "full"], "only in a reduced model"),
+    (["statespace", WINDOW, "--inputs", "M_act", "--outputs", "y_act", "--modes", "0", "-o", "m.json"], "at least 1"),
 ])
 def test_state_space_bad_arguments(cmfm, args, expected, tmp_path):
     status, out, err = run(cmfm, *args, cwd=tmp_path)
