@@ -54,6 +54,23 @@ add_library(cmfm_control
   src/control/metrics.cpp
   src/control/evaluation.cpp
 )
+# The FxLMS per-sample kernel, compiled portably (no fused multiply-adds: the same rounding on every
+# platform) and, on x86-64, once more for AVX2 + FMA; FxlmsController picks one at run time
+# (src/control/fxlms_kernel.hpp). -Wno-psabi: the four-double lane type is passed by value only
+# between inlined functions with internal linkage, never across an ABI boundary.
+add_library(cmfm_fxlms_portable OBJECT src/control/fxlms_kernel.cpp)
+target_compile_definitions(cmfm_fxlms_portable PRIVATE CMFM_FXLMS_KERNEL_ISA=fxlms_portable)
+target_compile_options(cmfm_fxlms_portable PRIVATE ${cmfm_warnings} -Wno-psabi -ffp-contract=off)
+set_target_properties(cmfm_fxlms_portable PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_sources(cmfm_control PRIVATE $<TARGET_OBJECTS:cmfm_fxlms_portable>)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  add_library(cmfm_fxlms_avx2_fma OBJECT src/control/fxlms_kernel.cpp)
+  target_compile_definitions(cmfm_fxlms_avx2_fma PRIVATE CMFM_FXLMS_KERNEL_ISA=fxlms_avx2_fma CMFM_FXLMS_AVX2_KERNEL)
+  target_compile_options(cmfm_fxlms_avx2_fma PRIVATE ${cmfm_warnings} -mavx2 -mfma -ffp-contract=fast)
+  set_target_properties(cmfm_fxlms_avx2_fma PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_sources(cmfm_control PRIVATE $<TARGET_OBJECTS:cmfm_fxlms_avx2_fma>)
+  target_compile_definitions(cmfm_control PRIVATE CMFM_FXLMS_AVX2_KERNEL)
+endif()
 add_library(cmfm::control ALIAS cmfm_control)
 target_include_directories(cmfm_control PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

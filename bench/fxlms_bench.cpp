@@ -11,7 +11,8 @@
 //   simulation: simulate_fxlms with a small plant (8 states: the 1D stage's primary path for y, a flat
 //               one for z, three actuators on one secondary path; ZOH), including the plant update and
 //               recording the outputs and commands.
-// Prints the samples per second and the real-time factor (simulated time / wall time), then one JSON
+// Also the step with the portable kernel (FxlmsOptions::kernel). Prints the kernel, the samples per
+// second and the real-time factor (simulated time / wall time), then one JSON
 // line.
 #include <algorithm>
 #include <chrono>
@@ -101,14 +102,18 @@ int main(int argc, char** argv) {
   const Eigen::VectorXd errors_period = flat_psd_multisine(period, kT, 5.0, 500.0, 0.01 * psd, 3);
   const Eigen::MatrixXd references = disturbances.transpose();  // one contiguous column per sample
 
-  // The step alone, with N of order 6 (the tests' N) and, for comparison, 2 (prototype order 1).
-  double step_wall = 1e300, step_cpu = 1e300, step2_wall = 1e300;
+  // The step alone, with N of order 6 (the tests' N) and, for comparison, 2 (prototype order 1), and
+  // with the portable kernel (variant 2).
+  double step_wall = 1e300, step_cpu = 1e300, step2_wall = 1e300, portable_wall = 1e300;
   double simulation_wall = 1e300, simulation_cpu = 1e300;
   double checksum = 0.0;
   const TransferFunction n_filter2 = butterworth_band_pass(1, 150.0, 200.0, kT);
   for (int r = 0; r < repeats; ++r) {
-    for (int variant = 0; variant < 2; ++variant) {
-      FxlmsController controller(bases, shat, variant == 0 ? n_filter : n_filter2, options);
+    for (int variant = 0; variant < 3; ++variant) {
+      FxlmsOptions variant_options = options;
+      if (variant == 2)
+        variant_options.kernel = FxlmsKernel::portable;
+      FxlmsController controller(bases, shat, variant == 1 ? n_filter2 : n_filter, variant_options);
       double commands[3];
       const double cpu = cpu_seconds();
       const auto start = std::chrono::steady_clock::now();
@@ -120,8 +125,10 @@ int main(int argc, char** argv) {
       if (variant == 0) {
         step_wall = std::min(step_wall, wall);
         step_cpu = std::min(step_cpu, cpu_seconds() - cpu);
-      } else {
+      } else if (variant == 1) {
         step2_wall = std::min(step2_wall, wall);
+      } else {
+        portable_wall = std::min(portable_wall, wall);
       }
     }
   }
@@ -145,12 +152,18 @@ int main(int argc, char** argv) {
   std::printf(
       "FxLMS 2 references x 3 actuators x 1 error, 15 weights, 10 kHz, %lld samples (%.0f s), best of %d\n",
       static_cast<long long>(samples), simulated, repeats);
+  {
+    const FxlmsController automatic(bases, shat, n_filter, options);
+    std::printf("  kernel: %s\n", automatic.kernel() == FxlmsKernel::avx2_fma ? "avx2_fma" : "portable");
+  }
   std::printf(
       "  step alone:  %8.1f ns/sample  %10.3e samples/s  %9.0fx real time  (CPU %.3f s, wall %.3f s)\n",
       1e9 * step_wall / static_cast<double>(samples), rate(step_wall), simulated / step_wall, step_cpu,
       step_wall);
   std::printf("  step, N of order 2 instead of 6:  %8.1f ns/sample  %9.0fx real time\n",
               1e9 * step2_wall / static_cast<double>(samples), simulated / step2_wall);
+  std::printf("  step, portable kernel:  %8.1f ns/sample  %9.0fx real time\n",
+              1e9 * portable_wall / static_cast<double>(samples), simulated / portable_wall);
   std::printf(
       "  simulation:  %8.1f ns/sample  %10.3e samples/s  %9.0fx real time  (CPU %.3f s, wall %.3f s; "
       "plant %lld states)\n",
@@ -160,11 +173,13 @@ int main(int argc, char** argv) {
   std::printf(
       "{\"samples\": %lld, \"sample_time_s\": %g, \"weights\": 15, \"step_ns\": %.2f, "
       "\"step_realtime_factor\": %.0f, "
-      "\"step_n2_ns\": %.2f, \"simulation_ns\": %.2f, \"simulation_realtime_factor\": %.0f, \"step_cpu_s\": "
+      "\"step_n2_ns\": %.2f, \"step_portable_ns\": %.2f, \"simulation_ns\": %.2f, "
+      "\"simulation_realtime_factor\": %.0f, \"step_cpu_s\": "
       "%.4f, "
       "\"simulation_cpu_s\": %.4f}\n",
       static_cast<long long>(samples), kT, 1e9 * step_wall / static_cast<double>(samples),
       simulated / step_wall, 1e9 * step2_wall / static_cast<double>(samples),
+      1e9 * portable_wall / static_cast<double>(samples),
       1e9 * simulation_wall / static_cast<double>(samples), simulated / simulation_wall, step_cpu,
       simulation_cpu);
   return 0;

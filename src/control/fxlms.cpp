@@ -9,6 +9,7 @@
 
 #include "../format.hpp"
 #include "cmfm/error.hpp"
+#include "fxlms_kernel.hpp"
 
 namespace cmfm::control {
 
@@ -60,132 +61,6 @@ double tame_pole(double sample_time, double corner_hz, double scale_hz, const st
                      "lower the corner frequency below 1 / (pi T) or sample faster");
   }
   return 1.0 - a_t;
-}
-
-// The per-sample kernels of FxlmsController::step. Sizes that are template parameters are unrolled
-// by the compiler; run_bank and run_weights pick the instantiation (sizes up to 8) or a loop.
-using Pair = Eigen::Array2d;
-
-// One sample of `pairs` filters in direct form II transposed on lane pairs (one SIMD register each).
-// Pair p's coefficients b_0..b_n, a_0..a_n (a_0 = 1) are at b + p (n + 1), a + p (n + 1) (the same for
-// every pair when Shared), its n states at state + p n. The inputs of pair p are the scalars
-// in[lane[2p]], in[lane[2p + 1]] (lane = nullptr: in[2p], in[2p + 1]): a pair built from two scalar
-// loads, as a 16-byte load of two 8-byte stores would stall on store forwarding. Outputs as pairs
-// (out) or scalars (out_scalars). With Two, a second channel (in2, state2, out2) with the same
-// coefficients and lanes; the sum of its squared outputs is returned.
-struct BankIo {
-  const double* in = nullptr;
-  Pair* state = nullptr;
-  Pair* out = nullptr;
-  double* out_scalars = nullptr;
-};
-
-template <std::size_t Order, bool Shared, bool Two>
-double bank(std::size_t n, const Pair* b, const Pair* a, std::size_t pairs, const std::size_t* lane,
-            const BankIo& first, const BankIo& second) {
-  const std::size_t order = Order > 0 ? Order : n;  // Order 0: any order n >= 1 (not unrolled)
-  Pair power = Pair::Zero();
-  for (std::size_t p = 0; p < pairs; ++p) {
-    const Pair* bp = Shared ? b : b + p * (order + 1);
-    const Pair* ap = Shared ? a : a + p * (order + 1);
-    const std::size_t l0 = lane != nullptr ? lane[2 * p] : 2 * p,
-                      l1 = lane != nullptr ? lane[2 * p + 1] : 2 * p + 1;
-    for (int channel = 0; channel < (Two ? 2 : 1); ++channel) {
-      const BankIo& io = channel == 0 ? first : second;
-      Pair* s = io.state + p * order;
-      const Pair u(io.in[l0], io.in[l1]);
-      const Pair y = bp[0] * u + s[0];
-      for (std::size_t q = 1; q < order; ++q)
-        s[q - 1] = s[q] + bp[q] * u - ap[q] * y;
-      s[order - 1] = bp[order] * u - ap[order] * y;
-      if (io.out != nullptr)
-        io.out[p] = y;
-      if (io.out_scalars != nullptr) {
-        io.out_scalars[2 * p] = y[0];
-        io.out_scalars[2 * p + 1] = y[1];
-      }
-      if (Two && channel == 1)
-        power += y * y;
-    }
-  }
-  return power.sum();
-}
-
-template <bool Shared, bool Two>
-double run_bank(std::size_t n, const Pair* b, const Pair* a, std::size_t pairs, const std::size_t* lane,
-                const BankIo& first, const BankIo& second = BankIo()) {
-  switch (n) {
-    case 0: {  // static gains
-      Pair power = Pair::Zero();
-      for (std::size_t p = 0; p < pairs; ++p) {
-        const Pair& bp = Shared ? b[0] : b[p];
-        const std::size_t l0 = lane != nullptr ? lane[2 * p] : 2 * p;
-        const std::size_t l1 = lane != nullptr ? lane[2 * p + 1] : 2 * p + 1;
-        for (int channel = 0; channel < (Two ? 2 : 1); ++channel) {
-          const BankIo& io = channel == 0 ? first : second;
-          const Pair y = bp * Pair(io.in[l0], io.in[l1]);
-          if (io.out != nullptr)
-            io.out[p] = y;
-          if (io.out_scalars != nullptr) {
-            io.out_scalars[2 * p] = y[0];
-            io.out_scalars[2 * p + 1] = y[1];
-          }
-          if (Two && channel == 1)
-            power += y * y;
-        }
-      }
-      return power.sum();
-    }
-    // clang-format off
-    case 1: return bank<1, Shared, Two>(n, b, a, pairs, lane, first, second);
-    case 2: return bank<2, Shared, Two>(n, b, a, pairs, lane, first, second);
-    case 3: return bank<3, Shared, Two>(n, b, a, pairs, lane, first, second);
-    case 4: return bank<4, Shared, Two>(n, b, a, pairs, lane, first, second);
-    case 5: return bank<5, Shared, Two>(n, b, a, pairs, lane, first, second);
-    case 6: return bank<6, Shared, Two>(n, b, a, pairs, lane, first, second);
-    case 7: return bank<7, Shared, Two>(n, b, a, pairs, lane, first, second);
-    case 8: return bank<8, Shared, Two>(n, b, a, pairs, lane, first, second);
-    default: return bank<0, Shared, Two>(n, b, a, pairs, lane, first, second);
-      // clang-format on
-  }
-}
-
-// f_j = sum_m w_jm x_m and w_jm -= g_j x'_m for J rows of `pairs` weight pairs; returns |w|^2.
-template <std::size_t Pairs>
-double weights_kernel(std::size_t pairs_at_run_time, Eigen::Index actuators, Pair* weights, const Pair* x,
-                      const Pair* filtered_x, const double* gradient, double* commands) {
-  const std::size_t pairs = Pairs > 0 ? Pairs : pairs_at_run_time;  // 0: any number (not unrolled)
-  Pair norm2 = Pair::Zero();
-  for (Eigen::Index j = 0; j < actuators; ++j, weights += pairs) {
-    const double g = gradient[j];
-    Pair command = Pair::Zero();
-    for (std::size_t p = 0; p < pairs; ++p) {
-      const Pair old = weights[p];
-      command += old * x[p];
-      const Pair updated = old - g * filtered_x[p];
-      weights[p] = updated;
-      norm2 += updated * updated;
-    }
-    commands[j] = command.sum();
-  }
-  return norm2.sum();
-}
-
-double run_weights(std::size_t pairs, Eigen::Index actuators, Pair* weights, const Pair* x,
-                   const Pair* filtered_x, const double* gradient, double* commands) {
-  switch (pairs) {
-    // clang-format off
-    case 1: return weights_kernel<1>(pairs, actuators, weights, x, filtered_x, gradient, commands);
-    case 2: return weights_kernel<2>(pairs, actuators, weights, x, filtered_x, gradient, commands);
-    case 3: return weights_kernel<3>(pairs, actuators, weights, x, filtered_x, gradient, commands);
-    case 4: return weights_kernel<4>(pairs, actuators, weights, x, filtered_x, gradient, commands);
-    case 5: return weights_kernel<5>(pairs, actuators, weights, x, filtered_x, gradient, commands);
-    case 6: return weights_kernel<6>(pairs, actuators, weights, x, filtered_x, gradient, commands);
-    case 7: return weights_kernel<7>(pairs, actuators, weights, x, filtered_x, gradient, commands);
-    case 8: return weights_kernel<8>(pairs, actuators, weights, x, filtered_x, gradient, commands);
-    default: return weights_kernel<0>(pairs, actuators, weights, x, filtered_x, gradient, commands);
-      // clang-format on
-  }
 }
 
 }  // namespace
@@ -299,6 +174,7 @@ FxlmsController::FxlmsController(std::vector<std::vector<TransferFunction>> base
   const DiscreteFilter n_filter(error_filter);  // validates and normalises (InputError when improper)
   std::vector<DiscreteFilter> basis;
   std::vector<std::size_t> basis_reference;
+  std::size_t basis_order = 0;
   offsets_.assign(1, 0);
   for (std::size_t i = 0; i < bases_.size(); ++i) {
     const std::string which = where + ": basis of reference " + std::to_string(i);
@@ -314,7 +190,7 @@ FxlmsController::FxlmsController(std::vector<std::vector<TransferFunction>> base
       }
       basis.emplace_back(filter);  // InputError when improper
       basis_reference.push_back(i);
-      basis_order_ = std::max(basis_order_, basis.back().order());
+      basis_order = std::max(basis_order, basis.back().order());
     }
     offsets_.push_back(offsets_.back() + static_cast<Eigen::Index>(bases_[i].size()));
   }
@@ -326,8 +202,7 @@ FxlmsController::FxlmsController(std::vector<std::vector<TransferFunction>> base
   }
   if (!shat.array().isFinite().all())
     throw InputError(where, "the secondary-path estimate has a non-finite entry", "give a finite Shat");
-  shat_norm2_ = shat.squaredNorm();
-  if (!(shat_norm2_ > 0.0)) {
+  if (!(shat.squaredNorm() > 0.0)) {
     throw InputError(where, "the secondary-path estimate is zero: the weights would never adapt",
                      "give the real gain of S from each actuator to each error sensor in the band of N");
   }
@@ -347,45 +222,126 @@ FxlmsController::FxlmsController(std::vector<std::vector<TransferFunction>> base
   if (!options_.initial_weights.array().isFinite().all())
     throw InputError(where, "an initial weight is not finite", "give finite initial weights");
 
-  // The banks (see the header).
-  error_order_ = n_filter.order();
-  channel_pairs_ = static_cast<std::size_t>(references() + error_sensors() + 1) / 2;
-  for (std::size_t q = 0; q <= error_order_; ++q) {
-    error_numerator_.push_back(Eigen::Array2d::Constant(n_filter.numerator()[q]));
-    error_denominator_.push_back(Eigen::Array2d::Constant(n_filter.denominator()[q]));
+  // The kernel and its arrays (see src/control/fxlms_kernel.hpp).
+  kernel_ = options_.kernel;
+  if (kernel_ == FxlmsKernel::automatic)
+    kernel_ = fxlms_kernel_available(FxlmsKernel::avx2_fma) ? FxlmsKernel::avx2_fma : FxlmsKernel::portable;
+  if (!fxlms_kernel_available(kernel_)) {
+    throw InputError(where, "the avx2_fma kernel is not available (this build or CPU has no AVX2 and FMA)",
+                     "use the automatic or the portable kernel");
   }
-  error_state_.assign(error_order_ * channel_pairs_, Eigen::Array2d::Zero());
-  channels_.assign(2 * channel_pairs_, 0.0);
-  filtered_channels_ = channels_;
-  const std::size_t count = basis.size(), order = basis_order_;
-  basis_pairs_ = (count + 1) / 2;
-  basis_reference_.assign(2 * basis_pairs_, 0);
-  basis_numerator_.assign((order + 1) * basis_pairs_, Eigen::Array2d::Zero());
-  basis_denominator_.assign((order + 1) * basis_pairs_, Eigen::Array2d::Zero());
-  for (std::size_t m = 0; m < count; ++m) {
-    basis_reference_[m] = basis_reference[m];
-    const auto lane = static_cast<Eigen::Index>(m % 2);
-    for (std::size_t q = 0; q <= basis[m].order(); ++q) {
-      basis_numerator_[(m / 2) * (order + 1) + q][lane] = basis[m].numerator()[q];
-      basis_denominator_[(m / 2) * (order + 1) + q][lane] = basis[m].denominator()[q];
+#ifdef CMFM_FXLMS_AVX2_KERNEL
+  const std::size_t lanes = kernel_ == FxlmsKernel::avx2_fma ? cmfm::detail::fxlms_avx2_fma::kLanes
+                                                             : cmfm::detail::fxlms_portable::kLanes;
+#else
+  const std::size_t lanes = cmfm::detail::fxlms_portable::kLanes;
+#endif
+  const auto vectors_for = [lanes](std::size_t count) { return (count + lanes - 1) / lanes; };
+  state_ = std::make_unique<cmfm::detail::FxlmsKernelState>();
+  cmfm::detail::FxlmsKernelState::Arrays& arrays = state_->arrays;
+  cmfm::detail::FxlmsKernelData& data = state_->data;
+  data.lanes = lanes;
+  data.references = bases_.size();
+  data.error_sensors = static_cast<std::size_t>(error_sensors());
+  data.actuators = static_cast<std::size_t>(actuators());
+  data.error_order = n_filter.order();
+  data.channel_vectors = vectors_for(data.references + data.error_sensors);
+  for (std::size_t q = 0; q <= data.error_order; ++q) {
+    arrays.error_numerator.insert(arrays.error_numerator.end(), lanes, n_filter.numerator()[q]);
+    arrays.error_denominator.insert(arrays.error_denominator.end(), lanes, n_filter.denominator()[q]);
+  }
+  arrays.error_state.assign(lanes * data.error_order * data.channel_vectors, 0.0);
+  arrays.bank_inputs.assign(2 * lanes * data.channel_vectors, 0.0);
+  // The bank: reference i's filters in their own vectors (one input per vector), first on r, then on
+  // N r.
+  const std::size_t order = basis_order;
+  std::vector<std::size_t> first_vector;  // of reference i
+  for (const std::vector<TransferFunction>& filters : bases_) {
+    first_vector.push_back(data.raw_vectors);
+    data.raw_vectors += vectors_for(filters.size());
+  }
+  data.basis_order = order;
+  const std::size_t raw = data.raw_vectors;
+  arrays.bank_input.resize(2 * raw);
+  arrays.bank_numerator.assign(2 * raw * lanes * (order + 1), 0.0);
+  arrays.bank_denominator = arrays.bank_numerator;
+  for (std::size_t m = 0; m < basis.size(); ++m) {
+    const std::size_t i = basis_reference[m], l = static_cast<std::size_t>(m - offsets_[i]);
+    const std::size_t lane = (first_vector[i] + l / lanes) * lanes + l % lanes;  // in x
+    arrays.basis_lane.push_back(lane);
+    for (std::size_t half = 0; half < 2; ++half) {
+      const std::size_t v = half * raw + lane / lanes;
+      arrays.bank_input[v] = i + half * lanes * data.channel_vectors;
+      for (std::size_t q = 0; q <= basis[m].order(); ++q) {
+        const std::size_t at = (v * (order + 1) + q) * lanes + lane % lanes;
+        arrays.bank_numerator[at] = basis[m].numerator()[q];
+        arrays.bank_denominator[at] = basis[m].denominator()[q];
+      }
     }
   }
-  basis_state_.assign(order * basis_pairs_, Eigen::Array2d::Zero());
-  filtered_basis_state_ = basis_state_;
-  x_.assign(basis_pairs_, Eigen::Array2d::Zero());
-  filtered_x_ = x_;
-  weights_.assign(static_cast<std::size_t>(actuators()) * basis_pairs_, Eigen::Array2d::Zero());
-  set_weight_pairs(options_.initial_weights);
-  gradient_.assign(static_cast<std::size_t>(actuators()), 0.0);
+  arrays.bank_state.assign(2 * raw * lanes * order, 0.0);
+  arrays.bank_outputs.assign(2 * raw * lanes, 0.0);
+  arrays.weights.assign(data.actuators * raw * lanes, 0.0);
+  arrays.secondary_path_estimate.assign(shat.data(), shat.data() + shat.size());
+  data.shat_norm2 = shat.squaredNorm();
+  data.step_size = options_.step_size;
+  data.regularisation = options_.regularisation;
+  data.adapt = options_.adapt;
+  state_->point();
+#ifdef CMFM_FXLMS_AVX2_KERNEL
+  if (kernel_ == FxlmsKernel::avx2_fma)
+    cmfm::detail::fxlms_avx2_fma::fxlms_bind(data);
+  else
+#endif
+    cmfm::detail::fxlms_portable::fxlms_bind(data);
+  set_kernel_weights(options_.initial_weights);
 }
 
-// w_ijl is lane m % 2 of pair m / 2 of row j (m = L_0 + ... + L_(i-1) + l).
-void FxlmsController::set_weight_pairs(const Eigen::VectorXd& weights) {
+FxlmsController::FxlmsController(const FxlmsController& other)
+    : bases_(other.bases_),
+      secondary_path_estimate_(other.secondary_path_estimate_),
+      options_(other.options_),
+      kernel_(other.kernel_),
+      sample_time_(other.sample_time_),
+      offsets_(other.offsets_),
+      state_(std::make_unique<cmfm::detail::FxlmsKernelState>(*other.state_)),
+      samples_(other.samples_) {}
+
+FxlmsController& FxlmsController::operator=(const FxlmsController& other) {
+  if (this != &other) {
+    FxlmsController copy(other);
+    *this = std::move(copy);
+  }
+  return *this;
+}
+
+FxlmsController::FxlmsController(FxlmsController&&) noexcept = default;
+FxlmsController& FxlmsController::operator=(FxlmsController&&) noexcept = default;
+FxlmsController::~FxlmsController() = default;
+
+bool fxlms_kernel_available(FxlmsKernel kernel) {
+  if (kernel != FxlmsKernel::avx2_fma)
+    return true;
+#ifdef CMFM_FXLMS_AVX2_KERNEL
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
+  return false;
+#endif
+}
+
+// w_ijl of actuator j at the lane of basis filter m = L_0 + ... + L_(i-1) + l in row j of the
+// kernel's weights.
+std::size_t FxlmsController::kernel_weight_index(Eigen::Index actuator, Eigen::Index m) const {
+  const cmfm::detail::FxlmsKernelData& data = state_->data;
+  return static_cast<std::size_t>(actuator) * data.raw_vectors * data.lanes +
+         state_->arrays.basis_lane[static_cast<std::size_t>(m)];
+}
+
+void FxlmsController::set_kernel_weights(const Eigen::VectorXd& weights) {
   const Eigen::Index count = offsets_.back();
   for (Eigen::Index j = 0; j < actuators(); ++j)
     for (Eigen::Index m = 0; m < count; ++m)
-      weights_[static_cast<std::size_t>(j) * basis_pairs_ + static_cast<std::size_t>(m / 2)][m % 2] =
-          weights[j * count + m];
+      state_->arrays.weights[kernel_weight_index(j, m)] = weights[j * count + m];
 }
 
 Eigen::VectorXd FxlmsController::weights() const {
@@ -393,14 +349,13 @@ Eigen::VectorXd FxlmsController::weights() const {
   Eigen::VectorXd out(actuators() * count);
   for (Eigen::Index j = 0; j < actuators(); ++j)
     for (Eigen::Index m = 0; m < count; ++m)
-      out[j * count + m] =
-          weights_[static_cast<std::size_t>(j) * basis_pairs_ + static_cast<std::size_t>(m / 2)][m % 2];
+      out[j * count + m] = state_->arrays.weights[kernel_weight_index(j, m)];
   return out;
 }
 
 double FxlmsController::weight(Eigen::Index reference, Eigen::Index actuator, Eigen::Index basis) const {
   const Eigen::Index m = weight_index(reference, actuator, basis) - actuator * offsets_.back();
-  return weights_[static_cast<std::size_t>(actuator) * basis_pairs_ + static_cast<std::size_t>(m / 2)][m % 2];
+  return state_->arrays.weights[kernel_weight_index(actuator, m)];
 }
 
 Eigen::Index FxlmsController::weights_per_reference(Eigen::Index reference) const {
@@ -424,14 +379,10 @@ Eigen::Index FxlmsController::weight_index(Eigen::Index reference, Eigen::Index 
 }
 
 void FxlmsController::step(const double* references, const double* errors, double* commands) {
-  const Eigen::Index n_ref = this->references(), n_act = actuators(), n_err = error_sensors();
-  // One test for all inputs (a sum of finite values can only overflow; then look closer).
-  double sum = 0.0;
-  for (Eigen::Index i = 0; i < n_ref; ++i)
-    sum += references[i];
-  for (Eigen::Index k = 0; k < n_err; ++k)
-    sum += errors[k];
-  if (!std::isfinite(sum)) {
+  const cmfm::detail::FxlmsKernelData& data = state_->data;
+  const cmfm::detail::FxlmsStepResult result = data.step(data, references, errors, commands);
+  if (!std::isfinite(result.input_sum)) {  // the kernel did nothing: find the culprit
+    const Eigen::Index n_ref = this->references(), n_err = error_sensors();
     for (Eigen::Index i = 0; i < n_ref + n_err; ++i) {
       const bool reference = i < n_ref;
       if (!std::isfinite(reference ? references[i] : errors[i - n_ref])) {
@@ -443,47 +394,8 @@ void FxlmsController::step(const double* references, const double* errors, doubl
       }
     }
   }
-  // N on [r; e] two by two: N r_i and e'_k = N e_k.
-  double* const channels = channels_.data();
-  double* const filtered_channels = filtered_channels_.data();
-  for (Eigen::Index i = 0; i < n_ref; ++i)
-    channels[i] = references[i];
-  for (Eigen::Index k = 0; k < n_err; ++k)
-    channels[n_ref + k] = errors[k];
-  BankIo error_io;
-  error_io.in = channels;
-  error_io.state = error_state_.data();
-  error_io.out_scalars = filtered_channels;
-  run_bank<true, false>(error_order_, error_numerator_.data(), error_denominator_.data(), channel_pairs_,
-                        nullptr, error_io);
-  // x_il = F_il r_i and N x_il = F_il (N r_i), for all m = (i, l) two by two; the power of the latter.
-  BankIo raw, filtered;
-  raw.in = references;
-  raw.state = basis_state_.data();
-  raw.out = x_.data();
-  filtered.in = filtered_channels;
-  filtered.state = filtered_basis_state_.data();
-  filtered.out = filtered_x_.data();
-  const double power = run_bank<false, true>(basis_order_, basis_numerator_.data(), basis_denominator_.data(),
-                                             basis_pairs_, basis_reference_.data(), raw, filtered);
-
-  // mu(n) (Shat e')_j: w_ijl(n+1) = w_ijl(n) - mu(n) sum_k Shat_jk (N x_il) e'_k, and
-  // sum_ijkl x'^2 = ||Shat||_F^2 sum_il (N x_il)^2. Frozen: a zero step.
+  const double norm2 = result.weight_norm2;
   const bool adapt = options_.adapt;
-  const double step = adapt ? options_.step_size / (options_.regularisation + shat_norm2_ * power) : 0.0;
-  const double* shat = secondary_path_estimate_.data();  // column-major J x K
-  double* const gradient = gradient_.data();
-  for (Eigen::Index j = 0; j < n_act; ++j)  // not a memset call: J is small
-    gradient[j] = shat[j] * step * filtered_channels[n_ref];
-  shat += n_act;
-  for (Eigen::Index k = 1; k < n_err; ++k, shat += n_act) {
-    const double e = step * filtered_channels[n_ref + k];
-    for (Eigen::Index j = 0; j < n_act; ++j)
-      gradient[j] += shat[j] * e;
-  }
-  // f_j = sum_il w_ijl(n) x_il and the update, in one pass over the weights.
-  const double norm2 =
-      run_weights(basis_pairs_, n_act, weights_.data(), x_.data(), filtered_x_.data(), gradient, commands);
   // Not finite or too large (a NaN fails the comparison).
   if (adapt && !(norm2 <= options_.weight_limit * options_.weight_limit)) {
     throw NumericalError("FxLMS controller",
@@ -497,10 +409,7 @@ void FxlmsController::step(const double* references, const double* errors, doubl
                          "raise weight_limit if such weights are expected");
   }
   // Frozen weights with a filter that blows up (an unstable basis filter or N) would give NaN or inf.
-  double command_sum = 0.0;
-  for (Eigen::Index j = 0; j < n_act; ++j)
-    command_sum += commands[j];
-  if (!std::isfinite(command_sum)) {
+  if (!std::isfinite(result.command_sum)) {
     throw NumericalError("FxLMS controller",
                          "the commands are not finite at sample " + std::to_string(samples_),
                          "check that the basis filters and N are stable (poles inside the unit circle)");
@@ -531,19 +440,25 @@ void FxlmsController::set_weights(const Eigen::VectorXd& weights) {
   }
   if (!weights.array().isFinite().all())
     throw InputError("FxLMS controller", "a weight is not finite", "give finite weights");
-  set_weight_pairs(weights);
+  set_kernel_weights(weights);
 }
 
 void FxlmsController::set_step_size(double step_size) {
   check_positive(step_size, "the step size mu", "FxLMS controller", "give 0 < mu");
   options_.step_size = step_size;
+  state_->data.step_size = step_size;
+}
+
+void FxlmsController::set_adaptation(bool adapt) {
+  options_.adapt = adapt;
+  state_->data.adapt = adapt;
 }
 
 void FxlmsController::reset() {
-  std::fill(error_state_.begin(), error_state_.end(), Eigen::Array2d::Zero());
-  std::fill(basis_state_.begin(), basis_state_.end(), Eigen::Array2d::Zero());
-  std::fill(filtered_basis_state_.begin(), filtered_basis_state_.end(), Eigen::Array2d::Zero());
-  set_weight_pairs(options_.initial_weights);
+  cmfm::detail::FxlmsKernelState::Arrays& arrays = state_->arrays;
+  for (cmfm::detail::AlignedDoubles* state : {&arrays.error_state, &arrays.bank_state})
+    std::fill(state->begin(), state->end(), 0.0);
+  set_kernel_weights(options_.initial_weights);
   samples_ = 0;
 }
 

@@ -11,7 +11,9 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "cmfm/control/blocks.hpp"
@@ -679,6 +681,177 @@ TEST(ControlFxlms, FrozenWeightsResetNoiseAndHistory) {
   const std::vector<Complex> expected_c =
       feedforward_response(loop.basis, Eigen::Vector3d(1.0, 2.0, 3.0), {175.0});
   EXPECT_LE(std::abs(c[0](0, 0) - expected_c[0]), 1e-15 * std::abs(expected_c[0]));
+}
+
+// FxLMS written out as in the header, one DiscreteFilter per signal and nothing shared: N applied
+// to every x_il (not commuted into N r_i), the gradient summed over k explicitly. The library's
+// kernels reorder all of this (lanes, N once per reference, the norm of x' from ||Shat||_F).
+class NaiveFxlms {
+ public:
+  NaiveFxlms(const std::vector<std::vector<TransferFunction>>& bases, Eigen::MatrixXd shat,
+             const TransferFunction& n_filter, double mu, double eps)
+      : shat_(std::move(shat)), mu_(mu), eps_(eps) {
+    for (std::size_t i = 0; i < bases.size(); ++i)
+      for (const TransferFunction& f : bases[i]) {
+        reference_.push_back(i);
+        basis_.emplace_back(f);
+        n_of_x_.emplace_back(n_filter);
+      }
+    for (Eigen::Index k = 0; k < shat_.cols(); ++k)
+      n_of_e_.emplace_back(n_filter);
+    weights_ = Eigen::MatrixXd::Zero(shat_.rows(), static_cast<Eigen::Index>(basis_.size()));
+  }
+  // Weights actuator-major, like FxlmsController::weights().
+  Eigen::VectorXd weights() const {
+    const Eigen::MatrixXd transposed = weights_.transpose();
+    return Eigen::Map<const Eigen::VectorXd>(transposed.data(), transposed.size());
+  }
+  void step(const std::vector<double>& r, const std::vector<double>& e, std::vector<double>& f) {
+    const auto count = static_cast<Eigen::Index>(basis_.size());
+    Eigen::VectorXd x(count), nx(count), ne(shat_.cols());
+    for (Eigen::Index m = 0; m < count; ++m) {
+      x[m] = basis_[static_cast<std::size_t>(m)].step(r[reference_[static_cast<std::size_t>(m)]]);
+      nx[m] = n_of_x_[static_cast<std::size_t>(m)].step(x[m]);
+    }
+    for (Eigen::Index k = 0; k < shat_.cols(); ++k)
+      ne[k] = n_of_e_[static_cast<std::size_t>(k)].step(e[static_cast<std::size_t>(k)]);
+    double power = 0.0;  // sum_ijkl x'_ijkl^2, x'_ijkl = Shat_jk N x_il
+    for (Eigen::Index j = 0; j < shat_.rows(); ++j)
+      for (Eigen::Index k = 0; k < shat_.cols(); ++k)
+        for (Eigen::Index m = 0; m < count; ++m)
+          power += std::pow(shat_(j, k) * nx[m], 2);
+    const double step = mu_ / (eps_ + power);
+    for (Eigen::Index j = 0; j < shat_.rows(); ++j) {
+      f[static_cast<std::size_t>(j)] = weights_.row(j).dot(x);
+      for (Eigen::Index m = 0; m < count; ++m) {
+        double gradient = 0.0;
+        for (Eigen::Index k = 0; k < shat_.cols(); ++k)
+          gradient += shat_(j, k) * nx[m] * ne[k];
+        weights_(j, m) -= step * gradient;
+      }
+    }
+  }
+
+ private:
+  Eigen::MatrixXd shat_;
+  double mu_, eps_;
+  std::vector<std::size_t> reference_;
+  std::vector<DiscreteFilter> basis_, n_of_x_, n_of_e_;
+  Eigen::MatrixXd weights_;
+};
+
+// Runs the library and the naive FxLMS on the same random references and errors (open loop: the
+// errors do not depend on the commands) and returns the largest difference of the commands and of
+// the final weights, each relative to the largest value.
+std::pair<double, double> difference_to_naive(const std::vector<std::vector<TransferFunction>>& bases,
+                                              const Eigen::MatrixXd& shat, const TransferFunction& n_filter,
+                                              FxlmsKernel kernel, int samples) {
+  FxlmsOptions options;
+  options.kernel = kernel;
+  options.step_size = 0.05;
+  FxlmsController controller(bases, shat, n_filter, options);
+  EXPECT_EQ(controller.kernel(), kernel);
+  NaiveFxlms naive(bases, shat, n_filter, options.step_size, options.regularisation);
+  std::mt19937_64 random(7);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const auto references = static_cast<std::size_t>(bases.size());
+  const auto errors = static_cast<std::size_t>(shat.cols()),
+             actuators = static_cast<std::size_t>(shat.rows());
+  std::vector<double> r(references), e(errors), f(actuators), f_naive(actuators);
+  double command_difference = 0.0, largest_command = 0.0;
+  for (int n = 0; n < samples; ++n) {
+    for (double& value : r)
+      value = normal(random);
+    for (double& value : e)
+      value = 0.3 * normal(random);
+    controller.step(r.data(), e.data(), f.data());
+    naive.step(r, e, f_naive);
+    for (std::size_t j = 0; j < actuators; ++j) {
+      command_difference = std::max(command_difference, std::abs(f[j] - f_naive[j]));
+      largest_command = std::max(largest_command, std::abs(f_naive[j]));
+    }
+  }
+  const Eigen::VectorXd w = controller.weights(), w_naive = naive.weights();
+  EXPECT_GT(w_naive.norm(), 0.0);
+  return {command_difference / largest_command,
+          (w - w_naive).cwiseAbs().maxCoeff() / w_naive.cwiseAbs().maxCoeff()};
+}
+
+TEST(ControlFxlms, EveryKernelComputesTheFxlmsRecursionOfTheHeader) {
+  // Every size path of the kernels: the thesis' yz case (2 references with 3 + 2 basis filters, 3
+  // actuators, 1 error, N of order 6: the unrolled code), and 4 references with 5 + 1 + 3 + 2
+  // filters (one of order 5), 6 actuators, 5 errors and N of order 10 (the run-time loops).
+  // N is a wide band-pass (1-3 kHz) here: a narrow one of high order in one direct-form section is
+  // ill-conditioned, and the two orders of evaluation (N F r against F N r) then differ by its
+  // amplified round-off, not by a mistake (150-200 Hz: 7e-9 of the largest value at order 6, 6e-6
+  // at order 8, 5e-3 at order 10; 1-3 kHz: 4e-14 at order 10).
+  const TransferFunction n6 = butterworth_band_pass(3, 1000.0, 3000.0, kT);
+  const std::vector<std::vector<TransferFunction>> yz = {tame_integrator_basis(kT, 10.0, kCentreHz),
+                                                         z_disturbance_basis(kT, 500.0, kCentreHz)};
+  Eigen::MatrixXd shat_yz(3, 1);
+  shat_yz << 0.8, -0.5, 0.3;
+
+  std::vector<TransferFunction> five = tame_integrator_basis(kT, 10.0, kCentreHz);
+  const std::vector<TransferFunction> z = z_disturbance_basis(kT, 500.0, kCentreHz);
+  five.insert(five.end(), z.begin(), z.end());
+  // (z - 0.9)^5 / z^5 scaled: a stable 5th-order filter (binomial coefficients of (1 - 0.9 z^-1)^5).
+  const TransferFunction fifth({1e-3}, {1.0, -4.5, 8.1, -7.29, 3.2805, -0.59049}, kT);
+  const std::vector<std::vector<TransferFunction>> odd = {
+      five, {fifth}, {z[0], z[1], TransferFunction({0.2, 0.1}, {1.0, -0.5}, kT)}, z};
+  const TransferFunction n10 = butterworth_band_pass(5, 1000.0, 3000.0, kT);
+  const Eigen::MatrixXd shat_odd = Eigen::MatrixXd::NullaryExpr(
+      6, 5, [](Eigen::Index j, Eigen::Index k) { return std::cos(1.0 + 0.7 * j + 1.3 * k) / 5.0; });
+
+  std::vector<FxlmsKernel> kernels = {FxlmsKernel::portable};
+  if (fxlms_kernel_available(FxlmsKernel::avx2_fma))
+    kernels.push_back(FxlmsKernel::avx2_fma);
+  else
+    std::printf("[ kernels  ] avx2_fma is not available here: only the portable kernel is checked\n");
+  for (FxlmsKernel kernel : kernels) {
+    // Both evaluations round at ~1e-16 per operation; the filters amplify that by their condition
+    // (~1e2 for these poles) and the adaptation is a contraction, so 1e-11 of the largest value
+    // leaves a margin of ~100 over the 4e-14 measured, while a wrong index or a missing term gives
+    // differences of order 1.
+    for (const auto& [bases, shat, n_filter] :
+         {std::tuple{yz, shat_yz, n6}, std::tuple{odd, shat_odd, n10}}) {
+      const auto [commands, weights] = difference_to_naive(bases, shat, n_filter, kernel, 3000);
+      std::printf("[ kernels  ] %s, %zu references, %lld actuators: commands %.2g, weights %.2g\n",
+                  kernel == FxlmsKernel::portable ? "portable" : "avx2_fma", bases.size(),
+                  static_cast<long long>(shat.rows()), commands, weights);
+      EXPECT_LE(commands, 1e-11);
+      EXPECT_LE(weights, 1e-11);
+    }
+  }
+  // automatic picks the fastest available; a copy runs on its own arrays.
+  FxlmsController automatic(yz, shat_yz, n6);
+  EXPECT_EQ(automatic.kernel(), kernels.back());
+  FxlmsController copy = automatic;
+  const double r[2] = {1.0, -0.5}, e = 0.2;
+  double f_original[3], f_copy[3];
+  for (int n = 0; n < 50; ++n) {
+    automatic.step(r, &e, f_original);
+    copy.step(r, &e, f_copy);
+    ASSERT_EQ(std::vector<double>(f_original, f_original + 3), std::vector<double>(f_copy, f_copy + 3));
+  }
+  copy = FxlmsController(yz, shat_yz, n6);  // assignment resets the copy only
+  EXPECT_EQ(copy.samples(), 0);
+  EXPECT_EQ(automatic.samples(), 50);
+  // A non-finite input leaves the controller as it was: the run continues as if it had not happened.
+  FxlmsController clean(yz, shat_yz, n6), interrupted(yz, shat_yz, n6);
+  const double bad[2] = {1.0, std::nan("")};
+  for (int n = 0; n < 20; ++n) {
+    if (n == 10) {
+      EXPECT_TRUE(contains(input_error_of([&] { interrupted.step(bad, &e, f_copy); }), "reference 1"));
+    }
+    clean.step(r, &e, f_original);
+    interrupted.step(r, &e, f_copy);
+  }
+  EXPECT_EQ(clean.weights(), interrupted.weights());
+  if (!fxlms_kernel_available(FxlmsKernel::avx2_fma)) {
+    FxlmsOptions avx;
+    avx.kernel = FxlmsKernel::avx2_fma;
+    EXPECT_TRUE(contains(input_error_of([&] { FxlmsController(yz, shat_yz, n6, avx); }), "not available"));
+  }
 }
 
 TEST(ControlFxlms, EveryInvalidArgumentIsAnInputError) {

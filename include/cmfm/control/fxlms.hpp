@@ -25,9 +25,14 @@
 #include <Eigen/Core>
 #include <complex>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "cmfm/control/lti.hpp"
+
+namespace cmfm::detail {
+struct FxlmsKernelState;
+}
 
 namespace cmfm::control {
 
@@ -93,6 +98,18 @@ std::vector<std::complex<double>> feedforward_response(const std::vector<Transfe
                                                        const Eigen::VectorXd& weights,
                                                        const std::vector<double>& frequencies_hz);
 
+/// Which compiled form of the per-sample arithmetic FxlmsController::step runs. Both do the same
+/// operations in the same order; they differ only in rounding (fused multiply-adds).
+enum class FxlmsKernel {
+  automatic,  ///< avx2_fma where the CPU and the build have it, else portable
+  portable,   ///< any CPU; IEEE double arithmetic without fused multiply-adds
+  avx2_fma,   ///< x86-64 with AVX2 and FMA (four lanes per register, fused multiply-adds)
+};
+
+/// Whether `kernel` can run here (automatic and portable always can; avx2_fma needs an x86-64 build
+/// with it and a CPU with AVX2 and FMA).
+bool fxlms_kernel_available(FxlmsKernel kernel);
+
 struct FxlmsOptions {
   double step_size = 0.01;      ///< mu > 0 (Eq. 4.16; the thesis uses 0.01)
   double regularisation = 1.0;  ///< eps > 0 in mu(n) = mu / (eps + x'^T x') (the thesis uses 1)
@@ -102,6 +119,8 @@ struct FxlmsOptions {
   /// The Euclidean norm of all weights above this (or a non-finite weight) is taken as divergence:
   /// NumericalError.
   double weight_limit = 1e6;
+  /// The compiled form of the step (automatic: the fastest one available).
+  FxlmsKernel kernel = FxlmsKernel::automatic;
 };
 
 class FxlmsController {
@@ -111,9 +130,14 @@ class FxlmsController {
   /// error_filter: N, the residual-noise filter (discrete, proper, same sample time).
   /// Throws InputError for empty bases, mismatched sample times, an improper filter, a bad Shat or
   /// bad options (mu or eps not > 0 and finite, weight_limit not > 0, initial weights of the
-  /// wrong size or not finite).
+  /// wrong size or not finite, a kernel that is not available here).
   FxlmsController(std::vector<std::vector<TransferFunction>> bases, Eigen::MatrixXd secondary_path_estimate,
                   const TransferFunction& error_filter, FxlmsOptions options = {});
+  FxlmsController(const FxlmsController& other);
+  FxlmsController& operator=(const FxlmsController& other);
+  FxlmsController(FxlmsController&&) noexcept;
+  FxlmsController& operator=(FxlmsController&&) noexcept;
+  ~FxlmsController();
 
   /// One sample: references r (I values) and errors e (K values) in, commands f (J values) out:
   /// f(n) = w(n)^T x(n), then (when adapting) w(n+1). No heap allocation. Throws InputError for a
@@ -131,6 +155,8 @@ class FxlmsController {
   Eigen::Index weights_per_reference(Eigen::Index reference) const;
   Eigen::Index weight_count() const { return actuators() * offsets_.back(); }
   double sample_time() const { return sample_time_; }
+  /// The kernel that runs (portable or avx2_fma; automatic resolved).
+  FxlmsKernel kernel() const { return kernel_; }
   /// Samples stepped since construction or reset().
   std::int64_t samples() const { return samples_; }
 
@@ -144,7 +170,7 @@ class FxlmsController {
   const FxlmsOptions& options() const { return options_; }
 
   void set_weights(const Eigen::VectorXd& weights);
-  void set_adaptation(bool adapt) { options_.adapt = adapt; }
+  void set_adaptation(bool adapt);
   void set_step_size(double step_size);
   /// Filters at rest, weights back to the initial ones, sample count 0.
   void reset();
@@ -154,29 +180,18 @@ class FxlmsController {
   std::vector<Eigen::MatrixXcd> response(const std::vector<double>& frequencies_hz) const;
 
  private:
-  // The per-sample work runs on pairs of doubles (Eigen::Array2d: one SIMD register) in banks of
-  // direct-form-II-transposed filters without per-filter branches (about 0.8 k instructions per
-  // sample for the 2 x 3 x 1 case with a 6th-order N; see bench/fxlms_bench.cpp):
-  //  - N once per reference and error sensor, channels [r_0 .. r_(I-1), e_0 .. e_(K-1)] two by two;
-  //  - the M = sum L_i basis filters two by two (filters 2p, 2p + 1 in pair p, M padded to even with
-  //    a zero filter) on r_i (giving x_il) and on N r_i (giving N x_il: the filters commute), padded
-  //    with zero coefficients to the highest basis order (exact: extra poles at z = 0 whose states
-  //    stay 0); coefficients and states [pair][order];
-  //  - the weights as J rows of M / 2 pairs, w_ijl in lane m = L_0 + ... + L_(i-1) + l of row j.
-  void set_weight_pairs(const Eigen::VectorXd& weights);
+  std::size_t kernel_weight_index(Eigen::Index actuator, Eigen::Index m) const;
+  void set_kernel_weights(const Eigen::VectorXd& weights);
 
   std::vector<std::vector<TransferFunction>> bases_;
   Eigen::MatrixXd secondary_path_estimate_;
   FxlmsOptions options_;
+  FxlmsKernel kernel_ = FxlmsKernel::portable;
   double sample_time_ = 0.0;
-  double shat_norm2_ = 0.0;                   // ||Shat||_F^2
-  std::vector<Eigen::Index> offsets_;         // L_0 + ... + L_(i-1) (I + 1 entries)
-  std::vector<std::size_t> basis_reference_;  // i of basis filter m (0 for the padding)
-  std::size_t error_order_ = 0, basis_order_ = 0, channel_pairs_ = 0, basis_pairs_ = 0;
-  std::vector<Eigen::Array2d> error_numerator_, error_denominator_, error_state_;
-  std::vector<Eigen::Array2d> basis_numerator_, basis_denominator_, basis_state_, filtered_basis_state_;
-  std::vector<Eigen::Array2d> x_, filtered_x_, weights_;
-  std::vector<double> channels_, filtered_channels_, gradient_;
+  std::vector<Eigen::Index> offsets_;  // L_0 + ... + L_(i-1) (I + 1 entries)
+  // The per-sample arithmetic's arrays and the kernel (src/control/fxlms_kernel.hpp): lanes of four
+  // doubles, N once per reference and error sensor, the basis filters on r_i and on N r_i.
+  std::unique_ptr<cmfm::detail::FxlmsKernelState> state_;
   std::int64_t samples_ = 0;
 };
 
