@@ -307,16 +307,103 @@ StateSpaceModel feedback(const StateSpaceModel& plant, const StateSpaceModel& co
   return out;
 }
 
+namespace {
+
+// G(x) = C (x I - A)^-1 B + D at many x from one Hessenberg reduction A = Q H Q^T: then
+// G(x) = (C Q) (x I - H)^-1 (Q^T B) + D, and x I - H is upper Hessenberg, solved in O(n^2 m) by
+// Gaussian elimination with partial pivoting between adjacent rows (Laub, "Efficient multivariable
+// frequency response computations", IEEE Trans. Autom. Control 26(2), 1981), instead of an
+// O(n^3) LU per frequency. A frequency on a pole gives a zero pivot and a non-finite result.
+// A is balanced first (Parlett and Reinsch 1969, the scaling step of LAPACK's dgebal): the
+// diagonal similarity A_b = S^-1 A S with powers of two (exact) that makes row and column norms
+// comparable; lumped models with masses 1e4 apart otherwise lose digits near sharp resonances.
+// Then G(x) = (C S) (x I - A_b)^-1 (S^-1 B) + D.
+Eigen::VectorXd balancing_scale(Eigen::MatrixXd& a) {
+  const Eigen::Index n = a.rows();
+  Eigen::VectorXd scale = Eigen::VectorXd::Ones(n);
+  for (bool converged = false; !converged;) {
+    converged = true;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double column = a.col(i).cwiseAbs().sum() - std::abs(a(i, i));
+      double row = a.row(i).cwiseAbs().sum() - std::abs(a(i, i));
+      if (column == 0.0 || row == 0.0)
+        continue;
+      const double sum = column + row;
+      double factor = 1.0;
+      while (column < row / 2.0) {
+        factor *= 2.0;
+        column *= 4.0;
+      }
+      while (column >= row * 2.0) {
+        factor /= 2.0;
+        column /= 4.0;
+      }
+      if ((column + row) / factor < 0.95 * sum) {
+        converged = false;
+        scale[i] *= factor;
+        a.row(i) /= factor;
+        a.col(i) *= factor;
+      }
+    }
+  }
+  return scale;
+}
+
+class HessenbergResponse {
+ public:
+  explicit HessenbergResponse(const StateSpaceModel& model) : model_(model) {
+    if (model.states() == 0)
+      return;
+    Eigen::MatrixXd balanced = model.A;
+    const Eigen::VectorXd scale = balancing_scale(balanced);
+    const Eigen::HessenbergDecomposition<Eigen::MatrixXd> decomposition(balanced);
+    hessenberg_ = decomposition.matrixH();
+    const Eigen::MatrixXd q = decomposition.matrixQ();
+    input_ = (q.transpose() * scale.cwiseInverse().asDiagonal() * model.B).cast<Complex>();
+    output_ = (model.C * scale.asDiagonal() * q).cast<Complex>();
+  }
+
+  Eigen::MatrixXcd at(Complex x) {
+    Eigen::MatrixXcd result = model_.D.cast<Complex>();
+    const Eigen::Index n = hessenberg_.rows();
+    if (n == 0)
+      return result;
+    matrix_ = -hessenberg_.cast<Complex>();
+    matrix_.diagonal().array() += x;
+    solution_ = input_;
+    for (Eigen::Index k = 0; k + 1 < n; ++k) {
+      if (std::abs(matrix_(k + 1, k)) > std::abs(matrix_(k, k))) {
+        matrix_.row(k).tail(n - k).swap(matrix_.row(k + 1).tail(n - k));
+        solution_.row(k).swap(solution_.row(k + 1));
+      }
+      const Complex factor = matrix_(k + 1, k) / matrix_(k, k);
+      matrix_.row(k + 1).tail(n - k - 1) -= factor * matrix_.row(k).tail(n - k - 1);
+      solution_.row(k + 1) -= factor * solution_.row(k);
+    }
+    matrix_.triangularView<Eigen::Upper>().solveInPlace(solution_);
+    result.noalias() += output_ * solution_;
+    return result;
+  }
+
+ private:
+  const StateSpaceModel& model_;
+  Eigen::MatrixXd hessenberg_;
+  Eigen::MatrixXcd input_, output_, matrix_, solution_;
+};
+
+}  // namespace
+
 std::vector<Eigen::MatrixXcd> frequency_response(const StateSpaceModel& model,
                                                  const std::vector<double>& frequencies_hz) {
   validate(model, "frequency response");
   std::vector<Eigen::MatrixXcd> out;
   out.reserve(frequencies_hz.size());
+  HessenbergResponse response(model);
   for (double frequency : frequencies_hz) {
     if (!std::isfinite(frequency)) {
       throw InputError("frequency response", "a frequency is not finite", "give finite frequencies [Hz]");
     }
-    out.push_back(response_at(model, frequency_variable(model, frequency)));
+    out.push_back(response.at(frequency_variable(model, frequency)));
     if (!out.back().array().isFinite().all()) {
       throw InputError("frequency response",
                        "the frequency " + format_number(frequency) + " Hz is on a pole of the model",
