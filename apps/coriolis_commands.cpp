@@ -183,7 +183,11 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
   if (args.mode < 1 || args.count < 1)
     throw cmfm::InputError("--mode / --count", "must be at least 1", "count modes from 1");
   Progress progress;
-  const auto [file, system] = load_and_assemble(common, progress);
+  // Named members, not a structured binding: a lambda below captures the system (C++17 lambdas
+  // cannot capture structured bindings).
+  const std::pair<cmfm::ModelFile, cmfm::System> loaded = load_and_assemble(common, progress);
+  const cmfm::ModelFile& file = loaded.first;
+  const cmfm::System& system = loaded.second;
   const SensorRows sensors = sensor_rows(file, system, args.sensors);
   const double flow = args.flow ? *args.flow : file.operating_point.mass_flow;
   const double pressure = file.operating_point.pressure;
