@@ -1,42 +1,48 @@
 #!/usr/bin/env bash
-# Builds cmfm (Release, warnings as errors) and runs the whole test suite, then builds it again
-# with AddressSanitizer + UndefinedBehaviorSanitizer and runs the suite once more; the model
-# loader runs under libFuzzer (clang) for 60 s in between.
+# Builds cmfm (Release, GCC, warnings as errors) and runs the whole test suite; then builds it once
+# more with clang, AddressSanitizer + UndefinedBehaviorSanitizer and the libFuzzer instrumentation,
+# runs the suite again under the sanitizers and the model and evaluation loaders under libFuzzer
+# (60 s and 30 s). Each phase prints its start time in seconds.
 # Usage: bash scripts/test.sh [--no-sanitize]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
+phase() { echo "== [$SECONDS s] $*"; }
 
-# Style: every C++ file as clang-format (.clang-format) writes it.
+phase "style: every C++ file as clang-format (.clang-format) writes it"
 find include src apps tests examples bench -name '*.cpp' -o -name '*.hpp' | xargs clang-format --dry-run -Werror
 
 python=$(command -v python3)  # the interpreter that has numpy, scipy and pytest
+phase "Release build"
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMFM_BUILD_BENCH=ON -DPython3_EXECUTABLE="$python" >/dev/null
 cmake --build build -j "$jobs"
+phase "Release tests"
 ctest --test-dir build --output-on-failure -j "$jobs"
 
 if [ "${1:-}" != "--no-sanitize" ]; then
-  # The model loader under libFuzzer for 60 s, seeded with the example models.
-  cmake -S . -B build-fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release -DCMFM_FUZZ=ON \
-    -DCMFM_BUILD_TESTS=OFF -DCMFM_BUILD_BENCH=OFF >/dev/null
-  cmake --build build-fuzz -j "$jobs" --target fuzz_model_loader fuzz_evaluation_loader
-  corpus=$(mktemp -d)
-  cp examples/*.yaml "$corpus"/
-  ./build-fuzz/tests/fuzz/fuzz_model_loader -max_total_time=60 -timeout=10 -rss_limit_mb=4096 \
-    -print_final_stats=1 "$corpus" 2>&1 | tail -n 12
-  rm -rf "$corpus"
-  # The control-evaluation loader for 30 s, seeded with the control examples and the bad ones.
-  corpus=$(mktemp -d)
-  cp examples/control/*.yaml tests/bad_evaluations/*.yaml "$corpus"/
-  ./build-fuzz/tests/fuzz/fuzz_evaluation_loader -max_total_time=30 -timeout=10 -rss_limit_mb=4096 \
-    -print_final_stats=1 "$corpus" 2>&1 | tail -n 12
-  rm -rf "$corpus"
-
-  # -O1 without NDEBUG: Eigen's index assertions stay on, and Eigen-heavy code still compiles and
-  # runs in reasonable time under the sanitizers.
-  cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=Sanitize -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -g1" \
-    -DCMFM_SANITIZE=ON -DCMFM_BUILD_BENCH=OFF -DPython3_EXECUTABLE="$python" >/dev/null
+  # One build serves the sanitizer run and the fuzzers (a separate GCC sanitizer build cost more
+  # than the Release build and the clang fuzz build together). -O1 without NDEBUG: Eigen's index
+  # assertions stay on, and Eigen-heavy code still compiles and runs in reasonable time.
+  phase "clang build with ASan + UBSan + libFuzzer instrumentation"
+  cmake -S . -B build-sanitize -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Sanitize \
+    -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -g1" -DCMFM_SANITIZE=ON -DCMFM_FUZZ=ON -DCMFM_BUILD_BENCH=OFF \
+    -DPython3_EXECUTABLE="$python" >/dev/null
   cmake --build build-sanitize -j "$jobs"
+  phase "tests under the sanitizers"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build-sanitize --output-on-failure -j "$jobs"
+
+  phase "the model loader under libFuzzer for 60 s, seeded with the example models"
+  corpus=$(mktemp -d)
+  cp examples/*.yaml "$corpus"/
+  ./build-sanitize/tests/fuzz/fuzz_model_loader -max_total_time=60 -timeout=10 -rss_limit_mb=4096 \
+    -print_final_stats=1 "$corpus" 2>&1 | tail -n 12
+  rm -rf "$corpus"
+  phase "the control-evaluation loader for 30 s, seeded with the control examples and the bad ones"
+  corpus=$(mktemp -d)
+  cp examples/control/*.yaml tests/bad_evaluations/*.yaml "$corpus"/
+  ./build-sanitize/tests/fuzz/fuzz_evaluation_loader -max_total_time=30 -timeout=10 -rss_limit_mb=4096 \
+    -print_final_stats=1 "$corpus" 2>&1 | tail -n 12
+  rm -rf "$corpus"
 fi
+phase "done"
