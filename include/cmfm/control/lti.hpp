@@ -84,9 +84,10 @@ enum class FeedbackSign { negative, positive };
 /// singular: the algebraic loop through the feedthroughs has no solution).
 StateSpaceModel feedback(const StateSpaceModel& plant, const StateSpaceModel& controller, FeedbackSign sign);
 
-/// G at each frequency [Hz] (outputs x inputs per frequency), by a dense LU solve of
-/// (x I - A) G' = B per frequency. Throws InputError for a non-finite frequency and for a
-/// frequency on a pole (x I - A singular to reciprocal condition 1e-14).
+/// G at each frequency [Hz] (outputs x inputs per frequency): A balanced and reduced to Hessenberg
+/// form once, then one O(n^2 m) Hessenberg solve per frequency (Laub 1981). Throws InputError for
+/// a non-finite frequency and for a frequency on a pole (a zero pivot: the response is not
+/// finite).
 std::vector<Eigen::MatrixXcd> frequency_response(const StateSpaceModel& model,
                                                  const std::vector<double>& frequencies_hz);
 
