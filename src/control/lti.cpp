@@ -6,6 +6,7 @@
 #include <limits>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "../balancing.hpp"
 #include "../format.hpp"
 #include "cmfm/error.hpp"
 
@@ -314,48 +315,16 @@ namespace {
 // Gaussian elimination with partial pivoting between adjacent rows (Laub, "Efficient multivariable
 // frequency response computations", IEEE Trans. Autom. Control 26(2), 1981), instead of an
 // O(n^3) LU per frequency. A frequency on a pole gives a zero pivot and a non-finite result.
-// A is balanced first (Parlett and Reinsch 1969, the scaling step of LAPACK's dgebal): the
-// diagonal similarity A_b = S^-1 A S with powers of two (exact) that makes row and column norms
-// comparable; lumped models with masses 1e4 apart otherwise lose digits near sharp resonances.
-// Then G(x) = (C S) (x I - A_b)^-1 (S^-1 B) + D.
-Eigen::VectorXd balancing_scale(Eigen::MatrixXd& a) {
-  const Eigen::Index n = a.rows();
-  Eigen::VectorXd scale = Eigen::VectorXd::Ones(n);
-  for (bool converged = false; !converged;) {
-    converged = true;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      double column = a.col(i).cwiseAbs().sum() - std::abs(a(i, i));
-      double row = a.row(i).cwiseAbs().sum() - std::abs(a(i, i));
-      if (column == 0.0 || row == 0.0)
-        continue;
-      const double sum = column + row;
-      double factor = 1.0;
-      while (column < row / 2.0) {
-        factor *= 2.0;
-        column *= 4.0;
-      }
-      while (column >= row * 2.0) {
-        factor /= 2.0;
-        column /= 4.0;
-      }
-      if ((column + row) / factor < 0.95 * sum) {
-        converged = false;
-        scale[i] *= factor;
-        a.row(i) /= factor;
-        a.col(i) *= factor;
-      }
-    }
-  }
-  return scale;
-}
-
+// A is balanced first (detail::balancing, exact powers of two): lumped models with masses 1e4
+// apart otherwise lose digits near sharp resonances. Then G(x) = (C S) (x I - A_b)^-1 (S^-1 B) + D
+// with A_b = S^-1 A S.
 class HessenbergResponse {
  public:
   explicit HessenbergResponse(const StateSpaceModel& model) : model_(model) {
     if (model.states() == 0)
       return;
-    Eigen::MatrixXd balanced = model.A;
-    const Eigen::VectorXd scale = balancing_scale(balanced);
+    const Eigen::VectorXd scale = detail::balancing(model.A);
+    const Eigen::MatrixXd balanced = scale.cwiseInverse().asDiagonal() * model.A * scale.asDiagonal();
     const Eigen::HessenbergDecomposition<Eigen::MatrixXd> decomposition(balanced);
     hessenberg_ = decomposition.matrixH();
     const Eigen::MatrixXd q = decomposition.matrixQ();

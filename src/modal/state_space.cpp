@@ -5,6 +5,7 @@
 #include <cmath>
 #include <complex>
 
+#include "../balancing.hpp"
 #include "../format.hpp"
 #include "cmfm/elements.hpp"
 #include "cmfm/error.hpp"
@@ -250,45 +251,7 @@ StateSpace state_space(const Model& model, const System& system, const ReducedMo
   return out;
 }
 
-namespace {
-
-// Diagonal balancing of a square matrix (Parlett & Reinsch 1969, the scaling step of LAPACK's
-// dgebal, which Eigen does not offer): powers of 2 d_i such that row and column i of
-// D^-1 A D have about equal norms. x = [z; z'] mixes displacements and velocities, so A's
-// blocks differ by omega^2 (1e8 for a stiff tube) and its eigenvectors lose digits unbalanced.
-Eigen::VectorXd balancing(const Eigen::MatrixXd& a) {
-  const Eigen::Index n = a.rows();
-  Eigen::VectorXd d = Eigen::VectorXd::Ones(n);
-  Eigen::MatrixXd b = a;
-  for (bool changed = true; changed;) {
-    changed = false;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double column = b.col(i).cwiseAbs().sum() - std::abs(b(i, i));
-      const double row = b.row(i).cwiseAbs().sum() - std::abs(b(i, i));
-      if (column == 0 || row == 0)
-        continue;
-      double f = 1;
-      double c = column;
-      while (c < row / 2) {
-        c *= 2;
-        f *= 2;
-      }
-      while (c >= row * 2) {
-        c /= 2;
-        f /= 2;
-      }
-      if ((c + row / f) < 0.95 * (column + row)) {
-        changed = true;
-        d[i] *= f;
-        b.row(i) /= f;
-        b.col(i) *= f;
-      }
-    }
-  }
-  return d;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 std::vector<Eigen::MatrixXcd> frequency_response(const StateSpace& model,
                                                  const std::vector<double>& frequencies_hz) {
@@ -311,7 +274,7 @@ std::vector<Eigen::MatrixXcd> frequency_response(const StateSpace& model,
   }
   {
     const Eigen::MatrixXd prescaled = scale.cwiseInverse().asDiagonal() * model.a * scale.asDiagonal();
-    scale = scale.cwiseProduct(balancing(prescaled));
+    scale = scale.cwiseProduct(detail::balancing(prescaled));
   }
   const Eigen::MatrixXd a = scale.cwiseInverse().asDiagonal() * model.a * scale.asDiagonal();
   const Eigen::MatrixXd b = scale.cwiseInverse().asDiagonal() * model.b;
