@@ -287,6 +287,7 @@ FxlmsController::FxlmsController(std::vector<std::vector<TransferFunction>> base
   data.step_size = options_.step_size;
   data.regularisation = options_.regularisation;
   data.adapt = options_.adapt;
+  data.weight_limit2 = options_.weight_limit * options_.weight_limit;
   state_->point();
 #ifdef CMFM_FXLMS_AVX2_KERNEL
   if (kernel_ == FxlmsKernel::avx2_fma)
@@ -380,41 +381,45 @@ Eigen::Index FxlmsController::weight_index(Eigen::Index reference, Eigen::Index 
 
 void FxlmsController::step(const double* references, const double* errors, double* commands) {
   const cmfm::detail::FxlmsKernelData& data = state_->data;
-  const cmfm::detail::FxlmsStepResult result = data.step(data, references, errors, commands);
-  if (!std::isfinite(result.input_sum)) {  // the kernel did nothing: find the culprit
-    const Eigen::Index n_ref = this->references(), n_err = error_sensors();
-    for (Eigen::Index i = 0; i < n_ref + n_err; ++i) {
-      const bool reference = i < n_ref;
-      if (!std::isfinite(reference ? references[i] : errors[i - n_ref])) {
-        throw InputError("FxLMS controller",
-                         std::string(reference ? "reference " : "error signal ") +
-                             index_text(reference ? i : i - n_ref) + " is not finite at sample " +
-                             std::to_string(samples_),
-                         "give finite reference and error signals");
-      }
+  // The kernel checks the inputs, the commands and |w(n+1)|; the report is out of line, so that the
+  // per-sample path stays a call and a test.
+  if (!data.step(data, references, errors, commands))
+    report_step_failure(references, errors, commands);
+  ++samples_;
+}
+
+[[gnu::cold, gnu::noinline]] void FxlmsController::report_step_failure(const double* references,
+                                                                       const double* errors,
+                                                                       const double* commands) const {
+  const Eigen::Index n_ref = this->references(), n_err = error_sensors();
+  for (Eigen::Index i = 0; i < n_ref + n_err; ++i) {  // the kernel did nothing: find the culprit
+    const bool reference = i < n_ref;
+    if (!std::isfinite(reference ? references[i] : errors[i - n_ref])) {
+      throw InputError("FxLMS controller",
+                       std::string(reference ? "reference " : "error signal ") +
+                           index_text(reference ? i : i - n_ref) + " is not finite at sample " +
+                           std::to_string(samples_),
+                       "give finite reference and error signals");
     }
   }
-  const double norm2 = result.weight_norm2;
-  const bool adapt = options_.adapt;
-  // Not finite or too large (a NaN fails the comparison).
-  if (adapt && !(norm2 <= options_.weight_limit * options_.weight_limit)) {
-    throw NumericalError("FxLMS controller",
-                         "the adaptation diverged at sample " + std::to_string(samples_) +
-                             " (|w| = " + format_number(std::sqrt(norm2)) + " exceeds the limit " +
-                             format_number(options_.weight_limit) +
-                             "; mu = " + format_number(options_.step_size) +
-                             ", eps = " + format_number(options_.regularisation) + ")",
-                         "use a smaller step size mu (mu(n) x'^T x' must stay well below 2), check that "
-                         "the phase of Shat is within 90 deg of the secondary path in the band of N, or "
-                         "raise weight_limit if such weights are expected");
+  // Then the weights (not finite or too large: a NaN fails the comparison) or the commands; finite
+  // commands mean the kernel found |w(n+1)|^2 > limit^2 (this norm may round the other way).
+  const double norm = weights().norm();
+  const bool commands_finite = Eigen::Map<const Eigen::VectorXd>(commands, actuators()).allFinite();
+  if (options_.adapt && (!(norm <= options_.weight_limit) || commands_finite)) {
+    throw NumericalError(
+        "FxLMS controller",
+        "the adaptation diverged at sample " + std::to_string(samples_) + " (|w| = " + format_number(norm) +
+            " exceeds the limit " + format_number(options_.weight_limit) + "; mu = " +
+            format_number(options_.step_size) + ", eps = " + format_number(options_.regularisation) + ")",
+        "use a smaller step size mu (mu(n) x'^T x' must stay well below 2), check that "
+        "the phase of Shat is within 90 deg of the secondary path in the band of N, or "
+        "raise weight_limit if such weights are expected");
   }
-  // Frozen weights with a filter that blows up (an unstable basis filter or N) would give NaN or inf.
-  if (!std::isfinite(result.command_sum)) {
-    throw NumericalError("FxLMS controller",
-                         "the commands are not finite at sample " + std::to_string(samples_),
-                         "check that the basis filters and N are stable (poles inside the unit circle)");
-  }
-  ++samples_;
+  // A filter that blows up (an unstable basis filter or N) gives NaN or inf.
+  throw NumericalError("FxLMS controller",
+                       "the commands are not finite at sample " + std::to_string(samples_),
+                       "check that the basis filters and N are stable (poles inside the unit circle)");
 }
 
 void FxlmsController::step(const Eigen::Ref<const Eigen::VectorXd>& references,

@@ -10,7 +10,9 @@
 // sizes, fully unrolled, picked once by fxlms_bind (N of order up to 8, basis filters of order up
 // to 4 in up to 4 vectors per bank half, up to 4 actuators, 3 references and 3 error sensors);
 // other sizes run the same code with run-time loops.
+#include <array>
 #include <cstring>
+#include <tuple>
 
 #include "fxlms_kernel.hpp"
 
@@ -36,10 +38,30 @@ inline __attribute__((always_inline)) void store(double* target, Lanes value) {
   std::memcpy(target, &value, sizeof value);
 }
 
+// The same value in every lane (one broadcast; Lanes{} + value would add -0.0 + 0.0).
+inline __attribute__((always_inline)) Lanes broadcast(double value) {
+  Lanes out;
+  for (std::size_t l = 0; l < kLanes; ++l)
+    out[l] = value;
+  return out;
+}
+
+// The sum of the lanes in every lane, as the tree (v_0 + v_2) + (v_1 + v_3) (each lane the same
+// value: + is commutative in IEEE arithmetic); sum_of takes lane 0.
 template <class Vector>  // a template, so that the other branch is discarded
+inline __attribute__((always_inline)) Vector sum_in_every_lane(Vector value) {
+  if constexpr (kLanes == 4) {
+    const Vector pairs = value + __builtin_shufflevector(value, value, 2, 3, 0, 1);
+    return pairs + __builtin_shufflevector(pairs, pairs, 1, 0, 3, 2);
+  } else {
+    return value + __builtin_shufflevector(value, value, 1, 0);
+  }
+}
+
+template <class Vector>
 inline __attribute__((always_inline)) double sum_of(Vector value) {
   if constexpr (kLanes == 4)
-    return (value[0] + value[1]) + (value[2] + value[3]);
+    return (value[0] + value[2]) + (value[1] + value[3]);
   else
     return value[0] + value[1];
 }
@@ -95,7 +117,7 @@ double basis_bank(const FxlmsKernelData& data) {
   double *state = data.bank_state, *out = data.bank_outputs;
   Lanes power = {};
   for (std::size_t v = 0; v < 2 * raw; ++v) {
-    const Lanes y = filter<Order>(n, b, a, state, Lanes{} + in[input[v]]);
+    const Lanes y = filter<Order>(n, b, a, state, broadcast(in[input[v]]));
     store(out, y);
     if (v >= raw)
       power += y * y;
@@ -139,28 +161,29 @@ struct LaneSums<2> {
   }
 };
 
-// f_j = sum over lanes of w_j x and w_j -= g_j N x with g_j = step sum_k Shat_jk e'_k, for J
-// (Actuators) rows of R (Raw) vectors; writes the commands, returns their sum and |w(n+1)|^2.
+// f_j = sum over lanes of w_j x and (adapting) w_j -= g_j N x with g_j = step sum_k Shat_jk e'_k,
+// for J (Actuators) rows of R (Raw) vectors; writes the commands, returns their sum and |w(n+1)|^2.
 // With J fixed (at most kLanes) the rows are unrolled and the J lane sums taken at once.
 template <int Raw, int Actuators>
-FxlmsStepResult weights_kernel(const FxlmsKernelData& data, double step, double* commands) {
+FxlmsWeightsResult weights_kernel(const FxlmsKernelData& data, double step, double* commands) {
   constexpr std::size_t kRows = Actuators > 0 ? static_cast<std::size_t>(Actuators) : 1;
   const std::size_t raw = size_of<Raw>(data.raw_vectors), actuators = size_of<Actuators>(data.actuators);
   const std::size_t n_err = data.error_sensors;
   const double* filtered_errors = data.bank_inputs + kLanes * data.channel_vectors + data.references;
   const double *x = data.bank_outputs, *filtered_x = data.bank_outputs + kLanes * raw;
   const double* shat = data.secondary_path_estimate;
+  const bool adapt = data.adapt;
   double* weights = data.weights;
   Lanes norm2 = {};
-  FxlmsStepResult result;
+  FxlmsWeightsResult result;
   // Rows first .. first + kRows - 1 at a time (all of them when J is fixed).
   for (std::size_t first = 0; first < actuators; first += kRows) {
     double g[kRows] = {};
-    for (std::size_t k = 0; k < n_err; ++k) {
-      const double e = step * filtered_errors[k];
 #pragma GCC unroll 4
-      for (std::size_t j = 0; j < kRows; ++j)
-        g[j] += shat[k * actuators + first + j] * e;
+    for (std::size_t j = 0; j < kRows; ++j) {
+      for (std::size_t k = 0; k < n_err; ++k)
+        g[j] += shat[k * actuators + first + j] * filtered_errors[k];
+      g[j] *= step;
     }
     Lanes command[kRows];
 #pragma GCC unroll 4
@@ -170,9 +193,11 @@ FxlmsStepResult weights_kernel(const FxlmsKernelData& data, double step, double*
       for (std::size_t v = 0; v < raw; ++v) {
         const Lanes old = load(row + kLanes * v);
         command[j] += old * load(x + kLanes * v);
-        const Lanes updated = old - g[j] * load(filtered_x + kLanes * v);
-        store(row + kLanes * v, updated);
-        norm2 += updated * updated;
+        if (adapt) {
+          const Lanes updated = old - g[j] * load(filtered_x + kLanes * v);
+          store(row + kLanes * v, updated);
+          norm2 += updated * updated;
+        }
       }
     }
     if constexpr (Actuators > 0 && kRows <= kLanes) {
@@ -194,19 +219,16 @@ FxlmsStepResult weights_kernel(const FxlmsKernelData& data, double step, double*
 // One sample for I (References) and K (Errors): the input sum first (not finite: nothing is
 // touched), the channels, the three stages.
 template <int References, int Errors>
-FxlmsStepResult step_sized(const FxlmsKernelData& data, const double* references, const double* errors,
-                           double* commands) {
+bool step_sized(const FxlmsKernelData& data, const double* references, const double* errors,
+                double* commands) {
   const std::size_t n_ref = size_of<References>(data.references), n_err = size_of<Errors>(data.error_sensors);
   double input_sum = 0.0;
   for (std::size_t i = 0; i < n_ref; ++i)
     input_sum += references[i];
   for (std::size_t k = 0; k < n_err; ++k)
     input_sum += errors[k];
-  if (!(input_sum - input_sum == 0.0)) {  // inf or NaN
-    FxlmsStepResult result;
-    result.input_sum = input_sum;
-    return result;
-  }
+  if (!(input_sum - input_sum == 0.0))  // inf or NaN
+    return false;
   double* channels = data.bank_inputs;
   for (std::size_t i = 0; i < n_ref; ++i)
     channels[i] = references[i];
@@ -214,12 +236,131 @@ FxlmsStepResult step_sized(const FxlmsKernelData& data, const double* references
     channels[n_ref + k] = errors[k];
   data.error_bank(data);
   const double power = data.basis_bank(data);
-  // mu(n); frozen weights: a zero step.
+  // mu(n); frozen weights: not used.
   const double step = data.adapt ? data.step_size / (data.regularisation + data.shat_norm2 * power) : 0.0;
-  FxlmsStepResult result = data.weights_update(data, step, commands);
-  result.input_sum = input_sum;
-  return result;
+  const FxlmsWeightsResult result = data.weights_update(data, step, commands);
+  return result.command_sum - result.command_sum == 0.0 &&
+         (!data.adapt || result.weight_norm2 <= data.weight_limit2);
 }
+
+// The whole sample in one function for the common shapes (see fused_shapes): the same recursion as
+// step_sized and its stages, but with every size and the bank's wiring fixed at compile time, so
+// that the channels, N r, N e, x, N x, the weights and the commands stay in registers, a basis
+// filter's input is a register broadcast, there are no calls between the stages, and the chains
+// from the inputs to mu(n) and |w(n+1)|^2 are short (sums as trees, the commands before the
+// division). VectorsOf...: the vectors of each reference's basis filters in the bank half
+// (ceil(L_i / lanes)); R is their sum.
+template <int NOrder, int BasisOrder, int Actuators, int Errors, int... VectorsOf>
+struct Fused {
+  static constexpr std::size_t kReferences = sizeof...(VectorsOf);
+  static constexpr std::size_t kRaw = (0 + ... + static_cast<std::size_t>(VectorsOf));
+  static constexpr std::size_t kChannels = kReferences + Errors;
+  static constexpr std::size_t kVectors = (kChannels + kLanes - 1) / kLanes;
+  static constexpr std::size_t kCoefficients = kLanes * (BasisOrder + 1), kStates = kLanes * BasisOrder;
+  // The reference whose input raw vector v filters.
+  static constexpr std::array<std::size_t, kRaw> kInputOf = [] {
+    std::array<std::size_t, kRaw> out{};
+    const std::size_t counts[] = {static_cast<std::size_t>(VectorsOf)...};
+    std::size_t v = 0;
+    for (std::size_t i = 0; i < kReferences; ++i)
+      for (std::size_t c = 0; c < counts[i]; ++c)
+        out[v++] = i;
+    return out;
+  }();
+
+  static bool matches(const FxlmsKernelData& data) {
+    if (data.error_order != NOrder || data.basis_order != BasisOrder || data.raw_vectors != kRaw ||
+        data.actuators != Actuators || data.references != kReferences || data.error_sensors != Errors ||
+        data.channel_vectors != kVectors) {
+      return false;
+    }
+    for (std::size_t v = 0; v < kRaw; ++v) {
+      if (data.bank_input[v] != kInputOf[v] || data.bank_input[kRaw + v] != kInputOf[v] + kLanes * kVectors)
+        return false;
+    }
+    return true;
+  }
+
+  static bool run(const FxlmsKernelData& data, const double* references, const double* errors,
+                  double* commands) {
+    // The channels [r; e]; x - x is zero in every lane exactly when x is finite.
+    Lanes channels[kVectors], finite = {};
+    for (std::size_t v = 0; v < kVectors; ++v) {
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        const std::size_t c = v * kLanes + l;
+        channels[v][l] = c < kReferences ? references[c] : c < kChannels ? errors[c - kReferences] : 0.0;
+      }
+      finite += channels[v] - channels[v];
+    }
+    if (!(sum_of(finite) == 0.0))  // nothing is touched
+      return false;
+    Lanes filtered[kVectors];  // N r, N e
+    for (std::size_t v = 0; v < kVectors; ++v)
+      filtered[v] = filter<NOrder>(NOrder, data.error_numerator, data.error_denominator,
+                                   data.error_state + kLanes * NOrder * v, channels[v]);
+    Lanes x[kRaw], filtered_x[kRaw];
+    const double *b = data.bank_numerator, *a = data.bank_denominator;
+    double* state = data.bank_state;
+    for (std::size_t v = 0; v < kRaw; ++v) {
+      const std::size_t i = kInputOf[v], w = kRaw + v;
+      x[v] = filter<BasisOrder>(BasisOrder, b + kCoefficients * v, a + kCoefficients * v, state + kStates * v,
+                                broadcast(channels[i / kLanes][i % kLanes]));
+      filtered_x[v] = filter<BasisOrder>(BasisOrder, b + kCoefficients * w, a + kCoefficients * w,
+                                         state + kStates * w, broadcast(filtered[i / kLanes][i % kLanes]));
+    }
+    // The commands from w(n).
+    double* weights = data.weights;
+    Lanes old[Actuators][kRaw], command[Actuators];
+    for (std::size_t j = 0; j < Actuators; ++j) {
+      command[j] = Lanes{};
+      for (std::size_t v = 0; v < kRaw; ++v) {
+        old[j][v] = load(weights + kLanes * (kRaw * j + v));
+        command[j] += old[j][v] * x[v];
+      }
+    }
+    double command_sum = 0.0;
+    if constexpr (Actuators <= kLanes) {
+      const Lanes sums = LaneSums<kLanes>::template of<Actuators>(command);
+      for (std::size_t j = 0; j < Actuators; ++j)
+        commands[j] = sums[j];
+      command_sum = sum_of(sums);
+    } else {
+      for (std::size_t j = 0; j < Actuators; ++j) {
+        commands[j] = sum_of(command[j]);
+        command_sum += commands[j];
+      }
+    }
+    const bool commands_finite = command_sum - command_sum == 0.0;
+    if (!data.adapt)
+      return commands_finite;
+    // mu(n) in every lane, then w(n+1) = w(n) - mu(n) (sum_k Shat_jk e'_k) N x.
+    Lanes power = {};
+    for (std::size_t v = 0; v < kRaw; ++v)
+      power += filtered_x[v] * filtered_x[v];
+    const Lanes step = broadcast(data.step_size) / (broadcast(data.regularisation) +
+                                                    broadcast(data.shat_norm2) * sum_in_every_lane(power));
+    Lanes norm2[Actuators];
+    for (std::size_t j = 0; j < Actuators; ++j) {
+      double gradient = 0.0;  // sum_k Shat_jk e'_k
+      for (std::size_t k = 0; k < Errors; ++k) {
+        const std::size_t c = kReferences + k;
+        gradient += data.secondary_path_estimate[k * Actuators + j] * filtered[c / kLanes][c % kLanes];
+      }
+      const Lanes g = step * gradient;
+      norm2[j] = Lanes{};
+      for (std::size_t v = 0; v < kRaw; ++v) {
+        const Lanes updated = old[j][v] - g * filtered_x[v];
+        store(weights + kLanes * (kRaw * j + v), updated);
+        norm2[j] += updated * updated;
+      }
+    }
+    // |w(n+1)|^2 as a tree over the rows.
+    for (std::size_t width = 1; width < Actuators; width *= 2)
+      for (std::size_t j = 0; j + width < Actuators; j += 2 * width)
+        norm2[j] += norm2[j + width];
+    return commands_finite && sum_of(norm2[0]) <= data.weight_limit2;
+  }
+};
 
 // The instantiation for each size: Table<Stage, 0, ..., Max>::pick(size) gives Stage<size>, or
 // Stage<-1> (run-time size) above Max.
@@ -252,7 +393,7 @@ template <int Raw>
 struct Weights {
   template <int Actuators>
   struct Of {
-    static FxlmsStepResult run(const FxlmsKernelData& data, double step, double* commands) {
+    static FxlmsWeightsResult run(const FxlmsKernelData& data, double step, double* commands) {
       return weights_kernel<Raw, Actuators>(data, step, commands);
     }
   };
@@ -262,8 +403,8 @@ template <int References>
 struct Step {
   template <int Errors>
   struct Of {
-    static FxlmsStepResult run(const FxlmsKernelData& data, const double* references, const double* errors,
-                               double* commands) {
+    static bool run(const FxlmsKernelData& data, const double* references, const double* errors,
+                    double* commands) {
       return step_sized<References, Errors>(data, references, errors, commands);
     }
   };
@@ -290,8 +431,8 @@ double (*pick_basis_bank(std::size_t order, std::size_t raw))(const FxlmsKernelD
 }
 
 // 1..4 actuators with 1..4 vectors of weights per actuator.
-FxlmsStepResult (*pick_weights(std::size_t raw, std::size_t actuators))(const FxlmsKernelData&, double,
-                                                                        double*) {
+FxlmsWeightsResult (*pick_weights(std::size_t raw, std::size_t actuators))(const FxlmsKernelData&, double,
+                                                                           double*) {
   switch (raw) {
     // clang-format off
     case 1: return Table<Weights<1>::Of, 0, 1, 2, 3, 4>::pick(actuators);
@@ -304,9 +445,8 @@ FxlmsStepResult (*pick_weights(std::size_t raw, std::size_t actuators))(const Fx
 }
 
 // Up to 3 references and 3 error sensors.
-FxlmsStepResult (*pick_step(std::size_t references, std::size_t errors))(const FxlmsKernelData&,
-                                                                         const double*, const double*,
-                                                                         double*) {
+bool (*pick_step(std::size_t references, std::size_t errors))(const FxlmsKernelData&, const double*,
+                                                              const double*, double*) {
   switch (references) {
     // clang-format off
     case 1: return Table<Step<1>::Of, 0, 1, 2, 3>::pick(errors);
@@ -317,6 +457,23 @@ FxlmsStepResult (*pick_step(std::size_t references, std::size_t errors))(const F
   }
 }
 
+// The fused shapes: N of order 2, 4, 6 or 8 (the band-passes of order 1 to 4), the bank of order
+// 2 (the bases of Eq. 4.17 and 4.30) and
+//  - SISO (I = J = K = 1) with up to 2 lane vectors of basis filters;
+//  - the thesis' yz case of §4.3.2.1 (I = 2, J = 3, K = 1) with one lane vector per reference
+//    (four lanes: 3 + 2 filters) or two and one (two lanes).
+// Other shapes run step_sized and its stages.
+template <int NOrder>
+using FusedShapesOfOrder = std::tuple<Fused<NOrder, 2, 1, 1, 1>, Fused<NOrder, 2, 1, 1, 2>,
+                                      Fused<NOrder, 2, 3, 1, 1, 1>, Fused<NOrder, 2, 3, 1, 2, 1>>;
+
+template <class... Shapes>
+auto pick_fused(const FxlmsKernelData& data, std::tuple<Shapes...>) {
+  decltype(&std::tuple_element_t<0, std::tuple<Shapes...>>::run) chosen = nullptr;
+  ((chosen = chosen == nullptr && Shapes::matches(data) ? &Shapes::run : chosen), ...);
+  return chosen;
+}
+
 }  // namespace
 
 void fxlms_bind(FxlmsKernelData& data) {
@@ -324,6 +481,10 @@ void fxlms_bind(FxlmsKernelData& data) {
   data.basis_bank = pick_basis_bank(data.basis_order, data.raw_vectors);
   data.weights_update = pick_weights(data.raw_vectors, data.actuators);
   data.step = pick_step(data.references, data.error_sensors);
+  const auto fused = pick_fused(data, std::tuple_cat(FusedShapesOfOrder<2>{}, FusedShapesOfOrder<4>{},
+                                                     FusedShapesOfOrder<6>{}, FusedShapesOfOrder<8>{}));
+  if (fused != nullptr)
+    data.step = fused;
 }
 
 }  // namespace cmfm::detail::CMFM_FXLMS_KERNEL_ISA

@@ -25,11 +25,10 @@
 
 namespace cmfm::detail {
 
-/// What the caller checks after a sample.
-struct FxlmsStepResult {
-  double input_sum = 0.0;     ///< of the references and errors; not finite: nothing was done
+/// What the staged weights update returns.
+struct FxlmsWeightsResult {
   double command_sum = 0.0;   ///< of the commands
-  double weight_norm2 = 0.0;  ///< |w(n+1)|^2
+  double weight_norm2 = 0.0;  ///< |w(n+1)|^2 (0 with frozen weights)
 };
 
 struct FxlmsKernelData {
@@ -52,7 +51,8 @@ struct FxlmsKernelData {
   const double* secondary_path_estimate = nullptr;  // Shat, column-major J x K
   double shat_norm2 = 0.0;                          // ||Shat||_F^2
   double step_size = 0.0, regularisation = 0.0;     // mu, eps
-  bool adapt = true;
+  double weight_limit2 = 0.0;                       // the largest |w(n+1)|^2
+  bool adapt = true;                                // false: frozen weights, not touched
   // Scratch: bank_inputs = [channels; N channels] (2 x channel_vectors x lanes), bank_outputs =
   // [x; N x] (2 R x lanes).
   double* bank_inputs = nullptr;
@@ -60,15 +60,18 @@ struct FxlmsKernelData {
   // The stages for these sizes and the whole sample, set by fxlms_bind of the kernel that runs.
   void (*error_bank)(const FxlmsKernelData&) = nullptr;
   double (*basis_bank)(const FxlmsKernelData&) = nullptr;  // returns sum (N x)^2
-  // Writes the commands, returns {command sum, |w|^2}.
-  FxlmsStepResult (*weights_update)(const FxlmsKernelData&, double step, double* commands) = nullptr;
-  FxlmsStepResult (*step)(const FxlmsKernelData&, const double* references, const double* errors,
-                          double* commands) = nullptr;
+  // Writes the commands and (adapting) updates the weights.
+  FxlmsWeightsResult (*weights_update)(const FxlmsKernelData&, double step, double* commands) = nullptr;
+  // One sample; false when it failed: a non-finite input (then nothing was touched), a non-finite
+  // command, or (adapting) |w(n+1)|^2 above weight_limit2 or not finite.
+  bool (*step)(const FxlmsKernelData&, const double* references, const double* errors,
+               double* commands) = nullptr;
 };
 
 /// Each kernel's lane count, and its fxlms_bind, which sets the stage pointers of `data` (sizes
-/// set) to its own code. Then data.step runs one sample: commands f_j = sum_il w_ijl(n) x_il(n) and
-/// (when adapting) w_ijl(n+1) = w_ijl(n) - mu(n) sum_k Shat_jk (N x_il) e'_k with
+/// set) to its own code: a fused whole-sample function for the common shapes, else the staged
+/// one. Then data.step runs one sample: commands f_j = sum_il w_ijl(n) x_il(n) and (when adapting)
+/// w_ijl(n+1) = w_ijl(n) - mu(n) sum_k Shat_jk (N x_il) e'_k with
 /// mu(n) = mu / (eps + ||Shat||_F^2 sum_il (N x_il)^2) (that is mu / (eps + sum_ijkl x'_ijkl^2)).
 namespace fxlms_portable {
 constexpr std::size_t kLanes = 2;

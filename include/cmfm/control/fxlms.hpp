@@ -180,6 +180,9 @@ class FxlmsController {
   std::vector<Eigen::MatrixXcd> response(const std::vector<double>& frequencies_hz) const;
 
  private:
+  // The exception for a sample that failed (a non-finite input, diverged weights or commands).
+  [[noreturn]] void report_step_failure(const double* references, const double* errors,
+                                        const double* commands) const;
   std::size_t kernel_weight_index(Eigen::Index actuator, Eigen::Index m) const;
   void set_kernel_weights(const Eigen::VectorXd& weights);
 
