@@ -46,6 +46,16 @@ inline __attribute__((always_inline)) Lanes broadcast(double value) {
   return out;
 }
 
+// A lane vector from kLanes values (an initialiser: assigning lane by lane makes GCC build the
+// vector on the stack).
+template <class Vector = Lanes>  // a template, so that the other branch is discarded
+inline __attribute__((always_inline)) Vector lanes_of(const double* values) {
+  if constexpr (kLanes == 4)
+    return Vector{values[0], values[1], values[2], values[3]};
+  else
+    return Vector{values[0], values[1]};
+}
+
 // The sum of the lanes in every lane, as the tree (v_0 + v_2) + (v_1 + v_3) (each lane the same
 // value: + is commutative in IEEE arithmetic); sum_of takes lane 0.
 template <class Vector>  // a template, so that the other branch is discarded
@@ -286,10 +296,12 @@ struct Fused {
     // The channels [r; e]; x - x is zero in every lane exactly when x is finite.
     Lanes channels[kVectors], finite = {};
     for (std::size_t v = 0; v < kVectors; ++v) {
+      double values[kLanes];
       for (std::size_t l = 0; l < kLanes; ++l) {
         const std::size_t c = v * kLanes + l;
-        channels[v][l] = c < kReferences ? references[c] : c < kChannels ? errors[c - kReferences] : 0.0;
+        values[l] = c < kReferences ? references[c] : c < kChannels ? errors[c - kReferences] : 0.0;
       }
+      channels[v] = lanes_of(values);
       finite += channels[v] - channels[v];
     }
     if (!(sum_of(finite) == 0.0))  // nothing is touched
@@ -318,47 +330,52 @@ struct Fused {
         command[j] += old[j][v] * x[v];
       }
     }
-    double command_sum = 0.0;
+    // f - f: zero in every lane exactly when the commands are finite; added to |w(n+1)|^2 below, so
+    // that one sum and one comparison check both.
+    Lanes finite_commands = {};
     if constexpr (Actuators <= kLanes) {
       const Lanes sums = LaneSums<kLanes>::template of<Actuators>(command);
       for (std::size_t j = 0; j < Actuators; ++j)
         commands[j] = sums[j];
-      command_sum = sum_of(sums);
+      finite_commands = sums - sums;
     } else {
       for (std::size_t j = 0; j < Actuators; ++j) {
-        commands[j] = sum_of(command[j]);
-        command_sum += commands[j];
+        const Lanes sums = sum_in_every_lane(command[j]);
+        commands[j] = sums[0];
+        finite_commands += sums - sums;
       }
     }
-    const bool commands_finite = command_sum - command_sum == 0.0;
     if (!data.adapt)
-      return commands_finite;
+      return sum_of(finite_commands) == 0.0;
     // mu(n) in every lane, then w(n+1) = w(n) - mu(n) (sum_k Shat_jk e'_k) N x.
     Lanes power = {};
     for (std::size_t v = 0; v < kRaw; ++v)
       power += filtered_x[v] * filtered_x[v];
     const Lanes step = broadcast(data.step_size) / (broadcast(data.regularisation) +
                                                     broadcast(data.shat_norm2) * sum_in_every_lane(power));
-    Lanes norm2[Actuators];
+    // The squares of w(n+1), then their sum as a tree (with f - f: + 0 when the commands are
+    // finite, exact).
+    constexpr std::size_t kTerms = Actuators * kRaw + 1;
+    Lanes terms[kTerms];
+    const double* shat = data.secondary_path_estimate;
     for (std::size_t j = 0; j < Actuators; ++j) {
       double gradient = 0.0;  // sum_k Shat_jk e'_k
       for (std::size_t k = 0; k < Errors; ++k) {
         const std::size_t c = kReferences + k;
-        gradient += data.secondary_path_estimate[k * Actuators + j] * filtered[c / kLanes][c % kLanes];
+        gradient += shat[k * Actuators + j] * filtered[c / kLanes][c % kLanes];
       }
       const Lanes g = step * gradient;
-      norm2[j] = Lanes{};
       for (std::size_t v = 0; v < kRaw; ++v) {
         const Lanes updated = old[j][v] - g * filtered_x[v];
         store(weights + kLanes * (kRaw * j + v), updated);
-        norm2[j] += updated * updated;
+        terms[kRaw * j + v] = updated * updated;
       }
     }
-    // |w(n+1)|^2 as a tree over the rows.
-    for (std::size_t width = 1; width < Actuators; width *= 2)
-      for (std::size_t j = 0; j + width < Actuators; j += 2 * width)
-        norm2[j] += norm2[j + width];
-    return commands_finite && sum_of(norm2[0]) <= data.weight_limit2;
+    terms[kTerms - 1] = finite_commands;
+    for (std::size_t width = 1; width < kTerms; width *= 2)
+      for (std::size_t t = 0; t + width < kTerms; t += 2 * width)
+        terms[t] += terms[t + width];
+    return sum_of(terms[0]) <= data.weight_limit2;
   }
 };
 
