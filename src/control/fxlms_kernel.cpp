@@ -56,6 +56,18 @@ inline __attribute__((always_inline)) Vector lanes_of(const double* values) {
     return Vector{values[0], values[1]};
 }
 
+// terms[First] + ... + terms[First + Count - 1] as a balanced tree (unrolled: a loop over the
+// levels is not).
+template <std::size_t First, std::size_t Count>
+inline __attribute__((always_inline)) Lanes tree_sum(const Lanes* terms) {
+  if constexpr (Count == 1) {
+    return terms[First];
+  } else {
+    constexpr std::size_t kHalf = Count / 2;
+    return tree_sum<First, kHalf>(terms) + tree_sum<First + kHalf, Count - kHalf>(terms);
+  }
+}
+
 // The sum of the lanes in every lane, as the tree (v_0 + v_2) + (v_1 + v_3) (each lane the same
 // value: + is commutative in IEEE arithmetic); sum_of takes lane 0.
 template <class Vector>  // a template, so that the other branch is discarded
@@ -353,29 +365,41 @@ struct Fused {
       power += filtered_x[v] * filtered_x[v];
     const Lanes step = broadcast(data.step_size) / (broadcast(data.regularisation) +
                                                     broadcast(data.shat_norm2) * sum_in_every_lane(power));
-    // The squares of w(n+1), then their sum as a tree (with f - f: + 0 when the commands are
-    // finite, exact).
+    // |w(n+1)|^2 = sum_j |w_j - mu(n) c_j N x|^2 = A - 2 mu(n) B + mu(n)^2 C with A = |w(n)|^2,
+    // B = sum_j c_j w_j . N x and C = P sum_j c_j^2 (P = |N x|^2, c_j = sum_k Shat_jk e'_k): A, B
+    // and C do not wait for the division, so only two multiply-adds follow it. The expansion
+    // rounds differently from the sum of the squares by ~1e-16 A, nothing against a divergence
+    // limit; a non-finite w(n+1) makes it non-finite too. (f - f: + 0 when the commands are
+    // finite.)
     constexpr std::size_t kTerms = Actuators * kRaw + 1;
-    Lanes terms[kTerms];
+    Lanes squares[kTerms], projections[Actuators];
     const double* shat = data.secondary_path_estimate;
+    double gradient[Actuators], gradient_norm2 = 0.0;
     for (std::size_t j = 0; j < Actuators; ++j) {
-      double gradient = 0.0;  // sum_k Shat_jk e'_k
+      gradient[j] = 0.0;  // c_j
       for (std::size_t k = 0; k < Errors; ++k) {
         const std::size_t c = kReferences + k;
-        gradient += shat[k * Actuators + j] * filtered[c / kLanes][c % kLanes];
+        gradient[j] += shat[k * Actuators + j] * filtered[c / kLanes][c % kLanes];
       }
-      const Lanes g = step * gradient;
+      gradient_norm2 += gradient[j] * gradient[j];
+      projections[j] = Lanes{};
       for (std::size_t v = 0; v < kRaw; ++v) {
-        const Lanes updated = old[j][v] - g * filtered_x[v];
-        store(weights + kLanes * (kRaw * j + v), updated);
-        terms[kRaw * j + v] = updated * updated;
+        squares[kRaw * j + v] = old[j][v] * old[j][v];
+        projections[j] += old[j][v] * filtered_x[v];
       }
+      projections[j] *= gradient[j];
     }
-    terms[kTerms - 1] = finite_commands;
-    for (std::size_t width = 1; width < kTerms; width *= 2)
-      for (std::size_t t = 0; t + width < kTerms; t += 2 * width)
-        terms[t] += terms[t + width];
-    return sum_of(terms[0]) <= data.weight_limit2;
+    squares[kTerms - 1] = finite_commands;
+    const double old_norm2 = sum_of(tree_sum<0, kTerms>(squares));
+    const double projection = sum_of(tree_sum<0, Actuators>(projections));
+    const double step_norm2 = sum_of(power) * gradient_norm2;
+    for (std::size_t j = 0; j < Actuators; ++j) {
+      const Lanes g = step * gradient[j];
+      for (std::size_t v = 0; v < kRaw; ++v)
+        store(weights + kLanes * (kRaw * j + v), old[j][v] - g * filtered_x[v]);
+    }
+    const double mu = step[0];
+    return old_norm2 + mu * (mu * step_norm2 - 2.0 * projection) <= data.weight_limit2;
   }
 };
 
