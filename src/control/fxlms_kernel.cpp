@@ -334,13 +334,11 @@ struct Fused {
     }
     // The commands from w(n).
     double* weights = data.weights;
-    Lanes old[Actuators][kRaw], command[Actuators];
+    Lanes command[Actuators];
     for (std::size_t j = 0; j < Actuators; ++j) {
       command[j] = Lanes{};
-      for (std::size_t v = 0; v < kRaw; ++v) {
-        old[j][v] = load(weights + kLanes * (kRaw * j + v));
-        command[j] += old[j][v] * x[v];
-      }
+      for (std::size_t v = 0; v < kRaw; ++v)
+        command[j] += load(weights + kLanes * (kRaw * j + v)) * x[v];
     }
     // f - f: zero in every lane exactly when the commands are finite; added to |w(n+1)|^2 below, so
     // that one sum and one comparison check both.
@@ -384,8 +382,11 @@ struct Fused {
       gradient_norm2 += gradient[j] * gradient[j];
       projections[j] = Lanes{};
       for (std::size_t v = 0; v < kRaw; ++v) {
-        squares[kRaw * j + v] = old[j][v] * old[j][v];
-        projections[j] += old[j][v] * filtered_x[v];
+        // Loaded again (an L1 hit, folded into the multiply): fewer registers live across the
+        // division.
+        const Lanes w = load(weights + kLanes * (kRaw * j + v));
+        squares[kRaw * j + v] = w * w;
+        projections[j] += w * filtered_x[v];
       }
       projections[j] *= gradient[j];
     }
@@ -396,7 +397,7 @@ struct Fused {
     for (std::size_t j = 0; j < Actuators; ++j) {
       const Lanes g = step * gradient[j];
       for (std::size_t v = 0; v < kRaw; ++v)
-        store(weights + kLanes * (kRaw * j + v), old[j][v] - g * filtered_x[v]);
+        store(weights + kLanes * (kRaw * j + v), load(weights + kLanes * (kRaw * j + v)) - g * filtered_x[v]);
     }
     const double mu = step[0];
     return old_norm2 + mu * (mu * step_norm2 - 2.0 * projection) <= data.weight_limit2;
