@@ -587,17 +587,21 @@ TEST(ControlFxlms, TooLargeAStepSizeDivergesWithANumericalError) {
   FxlmsOptions frozen;
   frozen.adapt = false;
   frozen.initial_weights = Eigen::VectorXd::Ones(1);
-  FxlmsController unstable({{TransferFunction({1.0}, {1.0, -1.5}, kT)}}, Eigen::MatrixXd::Ones(1, 1),
-                           loop.n_filter, frozen);
-  const double one = 1.0;
-  double f = 0.0;
-  try {
-    for (int k = 0; k < 5000; ++k)
-      unstable.step(&one, &one, &f);
-    ADD_FAILURE() << "no NumericalError";
-  } catch (const NumericalError& error) {
-    EXPECT_TRUE(contains(error.what(), "commands are not finite")) << error.what();
-    EXPECT_GT(unstable.samples(), 1000);
+  // The first order basis filter runs the staged kernel, the second order one (pole 1.5 and 0) the
+  // fused SISO kernel; both report it.
+  for (const TransferFunction& filter :
+       {TransferFunction({1.0}, {1.0, -1.5}, kT), TransferFunction({1.0}, {1.0, -1.5, 0.0}, kT)}) {
+    FxlmsController unstable({{filter}}, Eigen::MatrixXd::Ones(1, 1), loop.n_filter, frozen);
+    const double one = 1.0;
+    double f = 0.0;
+    try {
+      for (int k = 0; k < 5000; ++k)
+        unstable.step(&one, &one, &f);
+      ADD_FAILURE() << "no NumericalError";
+    } catch (const NumericalError& error) {
+      EXPECT_TRUE(contains(error.what(), "commands are not finite")) << error.what();
+      EXPECT_GT(unstable.samples(), 1000);
+    }
   }
 }
 
@@ -778,9 +782,11 @@ std::pair<double, double> difference_to_naive(const std::vector<std::vector<Tran
 }
 
 TEST(ControlFxlms, EveryKernelComputesTheFxlmsRecursionOfTheHeader) {
-  // Every size path of the kernels: the thesis' yz case (2 references with 3 + 2 basis filters, 3
-  // actuators, 1 error, N of order 6: the unrolled code), and 4 references with 5 + 1 + 3 + 2
-  // filters (one of order 5), 6 actuators, 5 errors and N of order 10 (the run-time loops).
+  // Every code path of the kernels: the fused whole-sample functions for the thesis' yz case (2
+  // references with 3 + 2 basis filters, 3 actuators, 1 error, N of order 6) and for SISO (N of
+  // order 4); the staged unrolled stages (1 reference, 2 actuators, 2 errors); and 4 references
+  // with 5 + 1 + 3 + 2 filters (one of order 5), 6 actuators, 5 errors and N of order 10 (the
+  // run-time loops).
   // N is a wide band-pass (1-3 kHz) here: a narrow one of high order in one direct-form section is
   // ill-conditioned, and the two orders of evaluation (N F r against F N r) then differ by its
   // amplified round-off, not by a mistake (150-200 Hz: 7e-9 of the largest value at order 6, 6e-6
@@ -802,6 +808,12 @@ TEST(ControlFxlms, EveryKernelComputesTheFxlmsRecursionOfTheHeader) {
   const Eigen::MatrixXd shat_odd = Eigen::MatrixXd::NullaryExpr(
       6, 5, [](Eigen::Index j, Eigen::Index k) { return std::cos(1.0 + 0.7 * j + 1.3 * k) / 5.0; });
 
+  const TransferFunction n4 = butterworth_band_pass(2, 1000.0, 3000.0, kT);
+  const std::vector<std::vector<TransferFunction>> siso = {tame_integrator_basis(kT, 10.0, kCentreHz)};
+  const Eigen::MatrixXd shat_siso = Eigen::MatrixXd::Constant(1, 1, 0.7);
+  Eigen::MatrixXd shat_two(2, 2);
+  shat_two << 0.6, -0.2, 0.3, 0.5;
+
   std::vector<FxlmsKernel> kernels = {FxlmsKernel::portable};
   if (fxlms_kernel_available(FxlmsKernel::avx2_fma))
     kernels.push_back(FxlmsKernel::avx2_fma);
@@ -813,11 +825,13 @@ TEST(ControlFxlms, EveryKernelComputesTheFxlmsRecursionOfTheHeader) {
     // leaves a margin of ~100 over the 4e-14 measured, while a wrong index or a missing term gives
     // differences of order 1.
     for (const auto& [bases, shat, n_filter] :
-         {std::tuple{yz, shat_yz, n6}, std::tuple{odd, shat_odd, n10}}) {
+         {std::tuple{yz, shat_yz, n6}, std::tuple{siso, shat_siso, n4}, std::tuple{siso, shat_two, n6},
+          std::tuple{odd, shat_odd, n10}}) {
       const auto [commands, weights] = difference_to_naive(bases, shat, n_filter, kernel, 3000);
-      std::printf("[ kernels  ] %s, %zu references, %lld actuators: commands %.2g, weights %.2g\n",
-                  kernel == FxlmsKernel::portable ? "portable" : "avx2_fma", bases.size(),
-                  static_cast<long long>(shat.rows()), commands, weights);
+      std::printf(
+          "[ kernels  ] %s, %zu references, %lld actuators, %lld errors: commands %.2g, weights %.2g\n",
+          kernel == FxlmsKernel::portable ? "portable" : "avx2_fma", bases.size(),
+          static_cast<long long>(shat.rows()), static_cast<long long>(shat.cols()), commands, weights);
       EXPECT_LE(commands, 1e-11);
       EXPECT_LE(weights, 1e-11);
     }
