@@ -361,8 +361,9 @@ struct Fused {
     Lanes power = {};
     for (std::size_t v = 0; v < kRaw; ++v)
       power += filtered_x[v] * filtered_x[v];
-    const Lanes step = broadcast(data.step_size) / (broadcast(data.regularisation) +
-                                                    broadcast(data.shat_norm2) * sum_in_every_lane(power));
+    const Lanes total_power = sum_in_every_lane(power);
+    const Lanes step = broadcast(data.step_size) /
+                       (broadcast(data.regularisation) + broadcast(data.shat_norm2) * total_power);
     // |w(n+1)|^2 = sum_j |w_j - mu(n) c_j N x|^2 = A - 2 mu(n) B + mu(n)^2 C with A = |w(n)|^2,
     // B = sum_j c_j w_j . N x and C = P sum_j c_j^2 (P = |N x|^2, c_j = sum_k Shat_jk e'_k): A, B
     // and C do not wait for the division, so only two multiply-adds follow it. The expansion
@@ -391,9 +392,9 @@ struct Fused {
       projections[j] *= gradient[j];
     }
     squares[kTerms - 1] = finite_commands;
-    const double old_norm2 = sum_of(tree_sum<0, kTerms>(squares));
-    const double projection = sum_of(tree_sum<0, Actuators>(projections));
-    const double step_norm2 = sum_of(power) * gradient_norm2;
+    const Lanes both[2] = {tree_sum<0, kTerms>(squares), tree_sum<0, Actuators>(projections)};
+    const Lanes sums = LaneSums<kLanes>::template of<2>(both);  // A, B (one transposed sum)
+    const double old_norm2 = sums[0], projection = sums[1], step_norm2 = total_power[0] * gradient_norm2;
     for (std::size_t j = 0; j < Actuators; ++j) {
       const Lanes g = step * gradient[j];
       for (std::size_t v = 0; v < kRaw; ++v)
