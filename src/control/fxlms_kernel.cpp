@@ -9,7 +9,8 @@
 // overhead of run-time sizes costs as much as the arithmetic, so each stage is a template on its
 // sizes, fully unrolled, picked once by fxlms_bind (N of order up to 8, basis filters of order up
 // to 4 in up to 4 vectors per bank half, up to 4 actuators, 3 references and 3 error sensors);
-// other sizes run the same code with run-time loops.
+// other sizes run the same code with run-time loops. The common shapes go one step further: one
+// function for the whole sample (Fused), with everything in registers.
 #include <array>
 #include <cstring>
 #include <tuple>
