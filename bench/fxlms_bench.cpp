@@ -11,7 +11,8 @@
 //   simulation: simulate_fxlms with a small plant (8 states: the 1D stage's primary path for y, a flat
 //               one for z, three actuators on one secondary path; ZOH), including the plant update and
 //               recording the outputs and commands.
-// Also the step with the portable kernel (FxlmsOptions::kernel). Prints the kernel, the samples per
+// Also the step with the portable kernel (FxlmsOptions::kernel) and with N as three second-order
+// sections (butterworth_band_pass_sections, what cmfm-control runs). Prints the kernel, the samples per
 // second and the real-time factor (simulated time / wall time), then one JSON
 // line.
 #include <algorithm>
@@ -104,16 +105,20 @@ int main(int argc, char** argv) {
 
   // The step alone, with N of order 6 (the tests' N) and, for comparison, 2 (prototype order 1), and
   // with the portable kernel (variant 2).
-  double step_wall = 1e300, step_cpu = 1e300, step2_wall = 1e300, portable_wall = 1e300;
+  double step_wall = 1e300, step_cpu = 1e300, step2_wall = 1e300, portable_wall = 1e300,
+         sections_wall = 1e300;
   double simulation_wall = 1e300, simulation_cpu = 1e300;
   double checksum = 0.0;
   const TransferFunction n_filter2 = butterworth_band_pass(1, 150.0, 200.0, kT);
+  const std::vector<TransferFunction> n_sections = butterworth_band_pass_sections(3, 150.0, 200.0, kT);
   for (int r = 0; r < repeats; ++r) {
-    for (int variant = 0; variant < 3; ++variant) {
+    for (int variant = 0; variant < 4; ++variant) {
       FxlmsOptions variant_options = options;
       if (variant == 2)
         variant_options.kernel = FxlmsKernel::portable;
-      FxlmsController controller(bases, shat, variant == 1 ? n_filter2 : n_filter, variant_options);
+      FxlmsController controller =
+          variant == 3 ? FxlmsController(bases, shat, n_sections, variant_options)
+                       : FxlmsController(bases, shat, variant == 1 ? n_filter2 : n_filter, variant_options);
       double commands[3];
       const double cpu = cpu_seconds();
       const auto start = std::chrono::steady_clock::now();
@@ -127,8 +132,10 @@ int main(int argc, char** argv) {
         step_cpu = std::min(step_cpu, cpu_seconds() - cpu);
       } else if (variant == 1) {
         step2_wall = std::min(step2_wall, wall);
-      } else {
+      } else if (variant == 2) {
         portable_wall = std::min(portable_wall, wall);
+      } else {
+        sections_wall = std::min(sections_wall, wall);
       }
     }
   }
@@ -164,6 +171,8 @@ int main(int argc, char** argv) {
               1e9 * step2_wall / static_cast<double>(samples), simulated / step2_wall);
   std::printf("  step, portable kernel:  %8.1f ns/sample  %9.0fx real time\n",
               1e9 * portable_wall / static_cast<double>(samples), simulated / portable_wall);
+  std::printf("  step, N as 3 second-order sections:  %8.1f ns/sample  %9.0fx real time\n",
+              1e9 * sections_wall / static_cast<double>(samples), simulated / sections_wall);
   std::printf(
       "  simulation:  %8.1f ns/sample  %10.3e samples/s  %9.0fx real time  (CPU %.3f s, wall %.3f s; "
       "plant %lld states)\n",
@@ -173,13 +182,14 @@ int main(int argc, char** argv) {
   std::printf(
       "{\"samples\": %lld, \"sample_time_s\": %g, \"weights\": 15, \"step_ns\": %.2f, "
       "\"step_realtime_factor\": %.0f, "
-      "\"step_n2_ns\": %.2f, \"step_portable_ns\": %.2f, \"simulation_ns\": %.2f, "
+      "\"step_n2_ns\": %.2f, \"step_portable_ns\": %.2f, \"step_sections_ns\": %.2f, \"simulation_ns\": "
+      "%.2f, "
       "\"simulation_realtime_factor\": %.0f, \"step_cpu_s\": "
       "%.4f, "
       "\"simulation_cpu_s\": %.4f}\n",
       static_cast<long long>(samples), kT, 1e9 * step_wall / static_cast<double>(samples),
       simulated / step_wall, 1e9 * step2_wall / static_cast<double>(samples),
-      1e9 * portable_wall / static_cast<double>(samples),
+      1e9 * portable_wall / static_cast<double>(samples), 1e9 * sections_wall / static_cast<double>(samples),
       1e9 * simulation_wall / static_cast<double>(samples), simulated / simulation_wall, step_cpu,
       simulation_cpu);
   return 0;

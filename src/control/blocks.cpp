@@ -1,6 +1,7 @@
 #include "cmfm/control/blocks.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -304,7 +305,14 @@ TransferFunction butterworth_low_pass(int order, double cutoff_hz) {
   return TransferFunction::from_zeros_poles_gain({}, poles, std::pow(w, order));
 }
 
-TransferFunction butterworth_band_pass(int order, double f_low_hz, double f_high_hz, double sample_time) {
+namespace {
+
+// The poles of the discrete Butterworth band-pass in conjugate pairs (one pair per section), after
+// validating the arguments. Prewarped edges; analogue band-pass poles from the low-pass prototype
+// p_k by s^2 - p_k B s + w1 w2 = 0; then z = (1 + s T / 2) / (1 - s T / 2). The zeros are at z = 1
+// (s = 0) and z = -1 (s = infinity), one of each per pair.
+std::vector<std::pair<Complex, Complex>> butterworth_band_pass_poles(int order, double f_low_hz,
+                                                                     double f_high_hz, double sample_time) {
   if (order < 1 || order > 10)
     throw InputError("Butterworth band-pass", "the order " + std::to_string(order) + " is not in 1 ... 10",
                      "give an order from 1 to 10");
@@ -316,26 +324,98 @@ TransferFunction butterworth_band_pass(int order, double f_low_hz, double f_high
                          " s is empty or reaches the Nyquist frequency",
                      "give 0 < f_low < f_high < 1 / (2 T)");
   }
-  // Prewarped edges; analogue band-pass poles from the low-pass prototype p_k by
-  // s^2 - p_k B s + w1 w2 = 0; then z = (1 + s T / 2) / (1 - s T / 2), zeros at z = 1 (s = 0) and
-  // z = -1 (s = infinity), order of each.
   const double w1 = 2 / sample_time * std::tan(M_PI * f_low_hz * sample_time);
   const double w2 = 2 / sample_time * std::tan(M_PI * f_high_hz * sample_time);
   const double width = w2 - w1, centre2 = w1 * w2;
-  std::vector<std::complex<double>> zeros, poles;
+  std::vector<Complex> upper, real;  // the poles above the real axis, the real ones
   for (int k = 0; k < order; ++k) {
-    const std::complex<double> p =
-        std::exp(std::complex<double>(0.0, M_PI * (2 * k + order + 1) / (2.0 * order)));
-    const std::complex<double> root = std::sqrt(p * p * width * width - 4 * centre2);
-    for (const std::complex<double> s : {(p * width + root) / 2.0, (p * width - root) / 2.0})
-      poles.push_back((1.0 + s * sample_time / 2.0) / (1.0 - s * sample_time / 2.0));
-    zeros.push_back(1.0);
-    zeros.push_back(-1.0);
+    const Complex p = std::exp(Complex(0.0, M_PI * (2 * k + order + 1) / (2.0 * order)));
+    const Complex root = std::sqrt(p * p * width * width - 4 * centre2);
+    for (const Complex s : {(p * width + root) / 2.0, (p * width - root) / 2.0}) {
+      const Complex z = (1.0 + s * sample_time / 2.0) / (1.0 - s * sample_time / 2.0);
+      // The prototype's real pole (odd order) gives a real pair when the band is wider than its
+      // centre; the others come as z and conj z from p_k and p_(n-1-k).
+      if (std::abs(z.imag()) <= 1e-12 * std::abs(z))
+        real.push_back(z.real());
+      else if (z.imag() > 0.0)
+        upper.push_back(z);
+    }
   }
-  const TransferFunction raw = TransferFunction::from_zeros_poles_gain(zeros, poles, 1.0, sample_time);
-  const double centre_hz = std::atan(std::sqrt(centre2) * sample_time / 2) / (M_PI * sample_time);
-  const double gain = std::abs(frequency_response(to_state_space(raw), {centre_hz})[0](0, 0));
-  return TransferFunction::from_zeros_poles_gain(zeros, poles, 1.0 / gain, sample_time);
+  std::vector<std::pair<Complex, Complex>> pairs;
+  for (const Complex& z : upper)
+    pairs.emplace_back(z, std::conj(z));
+  for (std::size_t r = 0; r + 1 < real.size(); r += 2)
+    pairs.emplace_back(real[r], real[r + 1]);
+  return pairs;
+}
+
+// The prewarped centre sqrt(w1 w2) in Hz at the discrete frequency axis.
+double butterworth_centre_hz(double f_low_hz, double f_high_hz, double sample_time) {
+  const double w1 = 2 / sample_time * std::tan(M_PI * f_low_hz * sample_time);
+  const double w2 = 2 / sample_time * std::tan(M_PI * f_high_hz * sample_time);
+  return std::atan(std::sqrt(w1 * w2) * sample_time / 2) / (M_PI * sample_time);
+}
+
+// |(z - 1)(z + 1) / ((z - p)(z - q))| at z = e^(i 2 pi f T), from the factors (no polynomial).
+double section_gain(const std::pair<Complex, Complex>& poles, double frequency_hz, double sample_time) {
+  const Complex z = std::exp(Complex(0.0, 2 * M_PI * frequency_hz * sample_time));
+  return std::abs((z - 1.0) * (z + 1.0) / ((z - poles.first) * (z - poles.second)));
+}
+
+}  // namespace
+
+std::vector<TransferFunction> butterworth_band_pass_sections(int order, double f_low_hz, double f_high_hz,
+                                                             double sample_time) {
+  const std::vector<std::pair<Complex, Complex>> pairs =
+      butterworth_band_pass_poles(order, f_low_hz, f_high_hz, sample_time);
+  const double centre_hz = butterworth_centre_hz(f_low_hz, f_high_hz, sample_time);
+  std::vector<TransferFunction> sections;
+  for (const auto& pair : pairs) {
+    sections.push_back(TransferFunction::from_zeros_poles_gain(
+        {1.0, -1.0}, {pair.first, pair.second}, 1.0 / section_gain(pair, centre_hz, sample_time),
+        sample_time));
+  }
+  return sections;
+}
+
+TransferFunction butterworth_band_pass(int order, double f_low_hz, double f_high_hz, double sample_time) {
+  const std::vector<std::pair<Complex, Complex>> pairs =
+      butterworth_band_pass_poles(order, f_low_hz, f_high_hz, sample_time);
+  const double centre_hz = butterworth_centre_hz(f_low_hz, f_high_hz, sample_time);
+  std::vector<Complex> zeros, poles;
+  double gain = 1.0;
+  for (const auto& pair : pairs) {
+    zeros.insert(zeros.end(), {1.0, -1.0});
+    poles.insert(poles.end(), {pair.first, pair.second});
+    gain /= section_gain(pair, centre_hz, sample_time);
+  }
+  const TransferFunction filter = TransferFunction::from_zeros_poles_gain(zeros, poles, gain, sample_time);
+  // The expanded denominator of a narrow band of high order no longer has the designed poles (at
+  // 10 kHz, 150-200 Hz: order 5 moves them by 5e-3, twice their distance to the unit circle, and the
+  // response is 16 % off; order 6 is unstable). Its roots (the companion matrix's eigenvalues,
+  // backward stable) must stay within 1 % of each designed pole's distance to the unit circle.
+  const std::vector<double>& a = filter.denominator();
+  const auto n = static_cast<Eigen::Index>(a.size()) - 1;
+  Eigen::MatrixXd companion = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index c = 0; c < n; ++c)
+    companion(0, c) = -a[static_cast<std::size_t>(c) + 1] / a[0];
+  companion.diagonal(-1).setOnes();
+  const Eigen::VectorXcd roots = Eigen::EigenSolver<Eigen::MatrixXd>(companion, false).eigenvalues();
+  double worst = 0.0;
+  for (const Complex& pole : poles) {
+    const double moved = (roots.array() - pole).abs().minCoeff();
+    worst = std::max(worst, moved / (1.0 - std::abs(pole)));
+  }
+  if (!(worst <= 1e-2)) {
+    throw InputError("Butterworth band-pass",
+                     "order " + std::to_string(order) + " over " + format_number(f_low_hz) + " ... " +
+                         format_number(f_high_hz) + " Hz at T = " + format_number(sample_time) +
+                         " s is ill-conditioned as one polynomial ratio: its coefficients move a pole by " +
+                         format_number(worst) + " times its distance to the unit circle",
+                     "use butterworth_band_pass_sections (FxlmsController takes N as sections), or a "
+                     "lower order or a wider band");
+  }
+  return filter;
 }
 
 TransferFunction low_pass_to_band_pass(const TransferFunction& low_pass, double centre_hz) {

@@ -90,7 +90,8 @@ std::vector<double> adapt_weights(const NamedSystem& system, const FeedforwardSp
       Eigen::Map<const Eigen::VectorXd>(path.weights.data(), static_cast<Eigen::Index>(path.weights.size()));
   FxlmsController controller(
       {path.basis}, Eigen::MatrixXd::Constant(1, 1, secondary),
-      butterworth_band_pass(run.band_order, run.band_low_hz, run.band_high_hz, sample_time), options);
+      butterworth_band_pass_sections(run.band_order, run.band_low_hz, run.band_high_hz, sample_time),
+      options);
   const auto samples = static_cast<Eigen::Index>(std::llround(run.duration_s / sample_time));
   const Eigen::MatrixXd disturbance = flat_psd_multisine(
       samples, sample_time, run.disturbance_low_hz, run.disturbance_high_hz, run.disturbance_level, run.seed);

@@ -162,6 +162,13 @@ std::vector<Complex> feedforward_response(const std::vector<TransferFunction>& b
 FxlmsController::FxlmsController(std::vector<std::vector<TransferFunction>> bases,
                                  Eigen::MatrixXd secondary_path_estimate,
                                  const TransferFunction& error_filter, FxlmsOptions options)
+    : FxlmsController(std::move(bases), std::move(secondary_path_estimate),
+                      std::vector<TransferFunction>{error_filter}, std::move(options)) {}
+
+FxlmsController::FxlmsController(std::vector<std::vector<TransferFunction>> bases,
+                                 Eigen::MatrixXd secondary_path_estimate,
+                                 const std::vector<TransferFunction>& error_filter_sections,
+                                 FxlmsOptions options)
     : bases_(std::move(bases)),
       secondary_path_estimate_(std::move(secondary_path_estimate)),
       options_(std::move(options)) {
@@ -169,9 +176,25 @@ FxlmsController::FxlmsController(std::vector<std::vector<TransferFunction>> base
   if (bases_.empty())
     throw InputError(where, "there are no references (no bases)",
                      "give one basis (list of F_il) per reference");
-  check_discrete(error_filter, where + ": error filter N");
-  sample_time_ = error_filter.sample_time();
-  const DiscreteFilter n_filter(error_filter);  // validates and normalises (InputError when improper)
+  if (error_filter_sections.empty())
+    throw InputError(where, "the error filter N has no sections", "give N as one transfer function or more");
+  std::vector<DiscreteFilter> n_sections;
+  std::size_t n_order = 0;
+  for (std::size_t s = 0; s < error_filter_sections.size(); ++s) {
+    const std::string which = where + ": error filter N" +
+                              (error_filter_sections.size() > 1 ? ", section " + std::to_string(s) : "");
+    check_discrete(error_filter_sections[s], which);
+    if (s == 0)
+      sample_time_ = error_filter_sections[s].sample_time();
+    if (!same_sample_time(error_filter_sections[s].sample_time(), sample_time_)) {
+      throw InputError(which,
+                       "has the sample time " + format_number(error_filter_sections[s].sample_time()) +
+                           " s, section 0 " + format_number(sample_time_) + " s",
+                       "discretise every section with the controller's period");
+    }
+    n_sections.emplace_back(error_filter_sections[s]);  // validates and normalises (InputError when improper)
+    n_order = std::max(n_order, n_sections.back().order());
+  }
   std::vector<DiscreteFilter> basis;
   std::vector<std::size_t> basis_reference;
   std::size_t basis_order = 0;
@@ -244,13 +267,18 @@ FxlmsController::FxlmsController(std::vector<std::vector<TransferFunction>> base
   data.references = bases_.size();
   data.error_sensors = static_cast<std::size_t>(error_sensors());
   data.actuators = static_cast<std::size_t>(actuators());
-  data.error_order = n_filter.order();
+  data.error_sections = n_sections.size();
+  data.error_order = n_order;
   data.channel_vectors = vectors_for(data.references + data.error_sensors);
-  for (std::size_t q = 0; q <= data.error_order; ++q) {
-    arrays.error_numerator.insert(arrays.error_numerator.end(), lanes, n_filter.numerator()[q]);
-    arrays.error_denominator.insert(arrays.error_denominator.end(), lanes, n_filter.denominator()[q]);
+  for (const DiscreteFilter& section : n_sections) {
+    for (std::size_t q = 0; q <= n_order; ++q) {  // a lower order padded with zero coefficients
+      const bool own = q <= section.order();
+      arrays.error_numerator.insert(arrays.error_numerator.end(), lanes, own ? section.numerator()[q] : 0.0);
+      arrays.error_denominator.insert(arrays.error_denominator.end(), lanes,
+                                      own ? section.denominator()[q] : 0.0);
+    }
   }
-  arrays.error_state.assign(lanes * data.error_order * data.channel_vectors, 0.0);
+  arrays.error_state.assign(lanes * n_order * n_sections.size() * data.channel_vectors, 0.0);
   arrays.bank_inputs.assign(2 * lanes * data.channel_vectors, 0.0);
   // The bank: reference i's filters in their own vectors (one input per vector), first on r, then on
   // N r.

@@ -112,21 +112,26 @@ inline __attribute__((always_inline)) Lanes filter(std::size_t order_at_run_time
   return y;
 }
 
-// N on the channels [r; e] (bank_inputs[0 .. lanes V)), into bank_inputs[lanes V .. 2 lanes V).
-// (Local copies of the pointers throughout: for the compiler, the stores through double* could
-// otherwise change them.)
+// N on the channels [r; e] (bank_inputs[0 .. lanes V)), into bank_inputs[lanes V .. 2 lanes V),
+// section by section. (Local copies of the pointers throughout: for the compiler, the stores
+// through double* could otherwise change them.)
 template <int Order, int Vectors>
 void error_bank(const FxlmsKernelData& data) {
   const std::size_t n = size_of<Order>(data.error_order), vectors = size_of<Vectors>(data.channel_vectors);
+  const std::size_t sections = data.error_sections;
   const double *b = data.error_numerator, *a = data.error_denominator;
   double *in = data.bank_inputs, *out = data.bank_inputs + kLanes * vectors, *state = data.error_state;
-  for (std::size_t v = 0; v < vectors; ++v, in += kLanes, out += kLanes, state += kLanes * n) {
+  for (std::size_t v = 0; v < vectors; ++v, in += kLanes, out += kLanes) {
     // Built from scalar loads: a vector load of the scalar stores just made would stall on store
     // forwarding.
     Lanes u;
     for (std::size_t l = 0; l < kLanes; ++l)
       u[l] = in[l];
-    store(out, filter<Order>(n, b, a, state, u));
+    for (std::size_t section = 0; section < sections; ++section, state += kLanes * n) {
+      const std::size_t at = kLanes * (n + 1) * section;
+      u = filter<Order>(n, b + at, a + at, state, u);
+    }
+    store(out, u);
   }
 }
 
@@ -273,7 +278,7 @@ bool step_sized(const FxlmsKernelData& data, const double* references, const dou
 // from the inputs to mu(n) and |w(n+1)|^2 are short (sums as trees, the commands before the
 // division). VectorsOf...: the vectors of each reference's basis filters in the bank half
 // (ceil(L_i / lanes)); R is their sum.
-template <int NOrder, int BasisOrder, int Actuators, int Errors, int... VectorsOf>
+template <int NSections, int NOrder, int BasisOrder, int Actuators, int Errors, int... VectorsOf>
 struct Fused {
   static constexpr std::size_t kReferences = sizeof...(VectorsOf);
   static constexpr std::size_t kRaw = (0 + ... + static_cast<std::size_t>(VectorsOf));
@@ -292,9 +297,9 @@ struct Fused {
   }();
 
   static bool matches(const FxlmsKernelData& data) {
-    if (data.error_order != NOrder || data.basis_order != BasisOrder || data.raw_vectors != kRaw ||
-        data.actuators != Actuators || data.references != kReferences || data.error_sensors != Errors ||
-        data.channel_vectors != kVectors) {
+    if (data.error_sections != NSections || data.error_order != NOrder || data.basis_order != BasisOrder ||
+        data.raw_vectors != kRaw || data.actuators != Actuators || data.references != kReferences ||
+        data.error_sensors != Errors || data.channel_vectors != kVectors) {
       return false;
     }
     for (std::size_t v = 0; v < kRaw; ++v) {
@@ -320,9 +325,15 @@ struct Fused {
     if (!(sum_of(finite) == 0.0))  // nothing is touched
       return false;
     Lanes filtered[kVectors];  // N r, N e
-    for (std::size_t v = 0; v < kVectors; ++v)
-      filtered[v] = filter<NOrder>(NOrder, data.error_numerator, data.error_denominator,
-                                   data.error_state + kLanes * NOrder * v, channels[v]);
+    for (std::size_t v = 0; v < kVectors; ++v) {
+      filtered[v] = channels[v];
+      for (std::size_t section = 0; section < NSections; ++section) {
+        const std::size_t at = kLanes * (NOrder + 1) * section;
+        filtered[v] =
+            filter<NOrder>(NOrder, data.error_numerator + at, data.error_denominator + at,
+                           data.error_state + kLanes * NOrder * (NSections * v + section), filtered[v]);
+      }
+    }
     Lanes x[kRaw], filtered_x[kRaw];
     const double *b = data.bank_numerator, *a = data.bank_denominator;
     double* state = data.bank_state;
@@ -501,15 +512,17 @@ bool (*pick_step(std::size_t references, std::size_t errors))(const FxlmsKernelD
   }
 }
 
-// The fused shapes: N of order 2, 4, 6 or 8 (the band-passes of order 1 to 4), the bank of order
-// 2 (the bases of Eq. 4.17 and 4.30) and
+// The fused shapes: N of order 2, 4, 6 or 8 in one section (the band-passes of order 1 to 4) or
+// 2 to 5 second-order sections (butterworth_band_pass_sections of order 2 to 5), the bank of
+// order 2 (the bases of Eq. 4.17 and 4.30), and
 //  - SISO (I = J = K = 1) with up to 2 lane vectors of basis filters;
 //  - the thesis' yz case of §4.3.2.1 (I = 2, J = 3, K = 1) with one lane vector per reference
 //    (four lanes: 3 + 2 filters) or two and one (two lanes).
 // Other shapes run step_sized and its stages.
-template <int NOrder>
-using FusedShapesOfOrder = std::tuple<Fused<NOrder, 2, 1, 1, 1>, Fused<NOrder, 2, 1, 1, 2>,
-                                      Fused<NOrder, 2, 3, 1, 1, 1>, Fused<NOrder, 2, 3, 1, 2, 1>>;
+template <int NSections, int NOrder>
+using FusedShapesOf =
+    std::tuple<Fused<NSections, NOrder, 2, 1, 1, 1>, Fused<NSections, NOrder, 2, 1, 1, 2>,
+               Fused<NSections, NOrder, 2, 3, 1, 1, 1>, Fused<NSections, NOrder, 2, 3, 1, 2, 1>>;
 
 template <class... Shapes>
 auto pick_fused(const FxlmsKernelData& data, std::tuple<Shapes...>) {
@@ -525,8 +538,10 @@ void fxlms_bind(FxlmsKernelData& data) {
   data.basis_bank = pick_basis_bank(data.basis_order, data.raw_vectors);
   data.weights_update = pick_weights(data.raw_vectors, data.actuators);
   data.step = pick_step(data.references, data.error_sensors);
-  const auto fused = pick_fused(data, std::tuple_cat(FusedShapesOfOrder<2>{}, FusedShapesOfOrder<4>{},
-                                                     FusedShapesOfOrder<6>{}, FusedShapesOfOrder<8>{}));
+  const auto fused =
+      pick_fused(data, std::tuple_cat(FusedShapesOf<1, 2>{}, FusedShapesOf<1, 4>{}, FusedShapesOf<1, 6>{},
+                                      FusedShapesOf<1, 8>{}, FusedShapesOf<2, 2>{}, FusedShapesOf<3, 2>{},
+                                      FusedShapesOf<4, 2>{}, FusedShapesOf<5, 2>{}));
   if (fused != nullptr)
     data.step = fused;
 }

@@ -4,7 +4,8 @@
 // (FxlmsOptions::kernel) and lays out the arrays for its lane count.
 //
 // Lane vectors of `lanes` doubles, without per-filter branches:
-//  - N in direct form II transposed once per reference and error sensor, on the channels
+//  - N in direct form II transposed (section by section when it is a cascade) once per reference
+//    and error sensor, on the channels
 //    [r_0 .. r_(I-1), e_0 .. e_(K-1)] `lanes` at a time (the same coefficients in every lane);
 //  - the basis filters in direct form II transposed, reference i's L_i filters in ceil(L_i / lanes)
 //    vectors (filter l in lane l % lanes of its l / lanes-th vector) with the same input in every
@@ -34,9 +35,11 @@ struct FxlmsWeightsResult {
 struct FxlmsKernelData {
   std::size_t lanes = 0;  // of the kernel
   std::size_t references = 0, error_sensors = 0, actuators = 0;
-  // N: error_order + 1 coefficients (monic denominator), each in every lane; states for
-  // channel_vectors.
-  std::size_t error_order = 0, channel_vectors = 0;
+  // N: error_sections sections in cascade, each of error_order (lower orders padded with zero
+  // coefficients: exact), section s's error_order + 1 coefficients (monic denominator) at
+  // s (error_order + 1) lanes, each in every lane; the states of channel vector v's section s at
+  // (v error_sections + s) error_order lanes.
+  std::size_t error_sections = 1, error_order = 0, channel_vectors = 0;
   const double* error_numerator = nullptr;
   const double* error_denominator = nullptr;
   double* error_state = nullptr;

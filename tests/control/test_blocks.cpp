@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <cstdio>
 #include <limits>
 #include <string>
 #include <vector>
@@ -304,6 +305,77 @@ TEST(ControlBlocks, ButterworthClosedForms) {
       EXPECT_NEAR(std::abs(response(h, 20.0 * x)), expected, 1e-11 * std::max(expected, 1e-3))
           << order << " " << x;
     }
+  }
+}
+
+// The discrete response sum b_q z^-q / sum a_q z^-q of stored coefficients at f [Hz].
+Complex discrete_response(const TransferFunction& filter, double frequency_hz) {
+  const Complex z = std::exp(Complex(0.0, 2 * M_PI * frequency_hz * filter.sample_time()));
+  return polynomial(filter.numerator(), z) / polynomial(filter.denominator(), z);
+}
+
+// The bilinear Butterworth band-pass with prewarped edges: |H|^2 = 1 / (1 + x^(2n)) with
+// x = (W^2 - W1 W2) / (W (W2 - W1)) and W = (2 / T) tan(pi f T) (W1, W2 the prewarped edges).
+double butterworth_band_pass_magnitude(int order, double f_low_hz, double f_high_hz, double sample_time,
+                                       double frequency_hz) {
+  const auto warped = [&](double f) { return 2 / sample_time * std::tan(M_PI * f * sample_time); };
+  const double w = warped(frequency_hz), w1 = warped(f_low_hz), w2 = warped(f_high_hz);
+  const double x = (w * w - w1 * w2) / (w * (w2 - w1));
+  return 1.0 / std::sqrt(1.0 + std::pow(x, 2 * order));
+}
+
+TEST(ControlBlocks, ButterworthBandPassSectionsAgainstTheClosedForm) {
+  const double t = 1e-4;
+  const std::vector<double> frequencies = {20.0,  100.0, 150.0, 160.0, 173.2,
+                                           190.0, 200.0, 260.0, 700.0, 3500.0};
+  // Every order on the narrow band of N (Ch. 4) and on a wide one. The cascade rounds each section's
+  // coefficients once (1e-16) and their poles lie ~3e-3 from the unit circle: ~1e-13 relative in
+  // the response, also far down in the stop band (a product of factors does not cancel), so 1e-9
+  // is a wide margin against a wrong pole, zero or gain (errors of order 1).
+  double worst = 0.0;
+  for (const auto& [low, high] : {std::pair{150.0, 200.0}, std::pair{1000.0, 3000.0}}) {
+    for (int order = 1; order <= 10; ++order) {
+      const std::vector<TransferFunction> sections = butterworth_band_pass_sections(order, low, high, t);
+      ASSERT_EQ(sections.size(), static_cast<std::size_t>(order));
+      for (const TransferFunction& section : sections) {
+        EXPECT_EQ(section.denominator().size(), 3u);
+        EXPECT_EQ(section.sample_time(), t);
+      }
+      for (double f : frequencies) {
+        Complex cascade = 1.0;
+        for (const TransferFunction& section : sections)
+          cascade *= discrete_response(section, f);
+        const double expected = butterworth_band_pass_magnitude(order, low, high, t, f);
+        EXPECT_NEAR(std::abs(cascade), expected, 1e-9 * expected) << order << " " << low << " " << f;
+        worst = std::max(worst, std::abs(std::abs(cascade) - expected) / expected);
+      }
+    }
+  }
+  std::printf("[ sections ] largest relative difference to the closed form: %.2g\n", worst);
+  // As one polynomial ratio: order 3 on the narrow band keeps its poles to ~1e-9 of their distance
+  // to the unit circle (the response to ~1e-7, as scipy's zpk2tf gives), so 1e-6; order 5 there
+  // moves them by twice that distance and is refused, with the way out; on the wide band order 5 is
+  // fine.
+  const TransferFunction order3 = butterworth_band_pass(3, 150.0, 200.0, t);
+  for (double f : frequencies) {
+    const double expected = butterworth_band_pass_magnitude(3, 150.0, 200.0, t, f);
+    EXPECT_NEAR(std::abs(discrete_response(order3, f)), expected, 1e-6 * expected) << f;
+  }
+  EXPECT_INPUT_ERROR(butterworth_band_pass(5, 150.0, 200.0, t), "butterworth_band_pass_sections");
+  EXPECT_INPUT_ERROR(butterworth_band_pass(10, 150.0, 200.0, t), "ill-conditioned");
+  const TransferFunction wide5 = butterworth_band_pass(5, 1000.0, 3000.0, t);
+  EXPECT_NEAR(std::abs(discrete_response(wide5, 1732.05)), 1.0, 1e-6);
+  // The arguments.
+  for (int bad : {0, -1, 11}) {
+    EXPECT_INPUT_ERROR(butterworth_band_pass(bad, 150.0, 200.0, t), "order");
+    EXPECT_INPUT_ERROR(butterworth_band_pass_sections(bad, 150.0, 200.0, t), "order");
+  }
+  for (const auto& [low, high, period] :
+       {std::tuple{0.0, 200.0, t}, std::tuple{200.0, 150.0, t}, std::tuple{150.0, 5000.0, t},
+        std::tuple{150.0, 200.0, 0.0}, std::tuple{kNan, 200.0, t}, std::tuple{150.0, 200.0, kInf}}) {
+    EXPECT_INPUT_ERROR(butterworth_band_pass(2, low, high, period), "give 0 < f_low < f_high < 1 / (2 T)");
+    EXPECT_INPUT_ERROR(butterworth_band_pass_sections(2, low, high, period),
+                       "give 0 < f_low < f_high < 1 / (2 T)");
   }
 }
 

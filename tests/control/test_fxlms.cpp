@@ -693,16 +693,17 @@ TEST(ControlFxlms, FrozenWeightsResetNoiseAndHistory) {
 class NaiveFxlms {
  public:
   NaiveFxlms(const std::vector<std::vector<TransferFunction>>& bases, Eigen::MatrixXd shat,
-             const TransferFunction& n_filter, double mu, double eps)
+             const std::vector<TransferFunction>& n_sections, double mu, double eps)
       : shat_(std::move(shat)), mu_(mu), eps_(eps) {
+    const auto cascade = [&] { return Cascade(n_sections.begin(), n_sections.end()); };
     for (std::size_t i = 0; i < bases.size(); ++i)
       for (const TransferFunction& f : bases[i]) {
         reference_.push_back(i);
         basis_.emplace_back(f);
-        n_of_x_.emplace_back(n_filter);
+        n_of_x_.push_back(cascade());
       }
     for (Eigen::Index k = 0; k < shat_.cols(); ++k)
-      n_of_e_.emplace_back(n_filter);
+      n_of_e_.push_back(cascade());
     weights_ = Eigen::MatrixXd::Zero(shat_.rows(), static_cast<Eigen::Index>(basis_.size()));
   }
   // Weights actuator-major, like FxlmsController::weights().
@@ -715,10 +716,10 @@ class NaiveFxlms {
     Eigen::VectorXd x(count), nx(count), ne(shat_.cols());
     for (Eigen::Index m = 0; m < count; ++m) {
       x[m] = basis_[static_cast<std::size_t>(m)].step(r[reference_[static_cast<std::size_t>(m)]]);
-      nx[m] = n_of_x_[static_cast<std::size_t>(m)].step(x[m]);
+      nx[m] = run(n_of_x_[static_cast<std::size_t>(m)], x[m]);
     }
     for (Eigen::Index k = 0; k < shat_.cols(); ++k)
-      ne[k] = n_of_e_[static_cast<std::size_t>(k)].step(e[static_cast<std::size_t>(k)]);
+      ne[k] = run(n_of_e_[static_cast<std::size_t>(k)], e[static_cast<std::size_t>(k)]);
     double power = 0.0;  // sum_ijkl x'_ijkl^2, x'_ijkl = Shat_jk N x_il
     for (Eigen::Index j = 0; j < shat_.rows(); ++j)
       for (Eigen::Index k = 0; k < shat_.cols(); ++k)
@@ -737,10 +738,17 @@ class NaiveFxlms {
   }
 
  private:
+  using Cascade = std::vector<DiscreteFilter>;  // N section by section
+  static double run(Cascade& cascade, double input) {
+    for (DiscreteFilter& section : cascade)
+      input = section.step(input);
+    return input;
+  }
   Eigen::MatrixXd shat_;
   double mu_, eps_;
   std::vector<std::size_t> reference_;
-  std::vector<DiscreteFilter> basis_, n_of_x_, n_of_e_;
+  std::vector<DiscreteFilter> basis_;
+  std::vector<Cascade> n_of_x_, n_of_e_;
   Eigen::MatrixXd weights_;
 };
 
@@ -748,14 +756,15 @@ class NaiveFxlms {
 // errors do not depend on the commands) and returns the largest difference of the commands and of
 // the final weights, each relative to the largest value.
 std::pair<double, double> difference_to_naive(const std::vector<std::vector<TransferFunction>>& bases,
-                                              const Eigen::MatrixXd& shat, const TransferFunction& n_filter,
+                                              const Eigen::MatrixXd& shat,
+                                              const std::vector<TransferFunction>& n_sections,
                                               FxlmsKernel kernel, int samples) {
   FxlmsOptions options;
   options.kernel = kernel;
   options.step_size = 0.05;
-  FxlmsController controller(bases, shat, n_filter, options);
+  FxlmsController controller(bases, shat, n_sections, options);
   EXPECT_EQ(controller.kernel(), kernel);
-  NaiveFxlms naive(bases, shat, n_filter, options.step_size, options.regularisation);
+  NaiveFxlms naive(bases, shat, n_sections, options.step_size, options.regularisation);
   std::mt19937_64 random(7);
   std::normal_distribution<double> normal(0.0, 1.0);
   const auto references = static_cast<std::size_t>(bases.size());
@@ -784,9 +793,10 @@ std::pair<double, double> difference_to_naive(const std::vector<std::vector<Tran
 TEST(ControlFxlms, EveryKernelComputesTheFxlmsRecursionOfTheHeader) {
   // Every code path of the kernels: the fused whole-sample functions for the thesis' yz case (2
   // references with 3 + 2 basis filters, 3 actuators, 1 error, N of order 6) and for SISO (N of
-  // order 4); the staged unrolled stages (1 reference, 2 actuators, 2 errors); and 4 references
+  // order 4); the staged unrolled stages (1 reference, 2 actuators, 2 errors); 4 references
   // with 5 + 1 + 3 + 2 filters (one of order 5), 6 actuators, 5 errors and N of order 10 (the
-  // run-time loops).
+  // run-time loops); and N as second-order sections, on the yz case (fused, 5 sections of the
+  // narrow band 150-200 Hz) and on the run-time path (3 sections).
   // N is a wide band-pass (1-3 kHz) here: a narrow one of high order in one direct-form section is
   // ill-conditioned, and the two orders of evaluation (N F r against F N r) then differ by its
   // amplified round-off, not by a mistake (150-200 Hz: 7e-9 of the largest value at order 6, 6e-6
@@ -814,6 +824,12 @@ TEST(ControlFxlms, EveryKernelComputesTheFxlmsRecursionOfTheHeader) {
   Eigen::MatrixXd shat_two(2, 2);
   shat_two << 0.6, -0.2, 0.3, 0.5;
 
+  const auto one = [](const TransferFunction& filter) { return std::vector<TransferFunction>{filter}; };
+  // As sections, even a narrow band of order 10 is well-conditioned (as one polynomial it is
+  // refused: butterworth_band_pass's test).
+  const std::vector<TransferFunction> narrow_sections = butterworth_band_pass_sections(5, 150.0, 200.0, kT);
+  const std::vector<TransferFunction> wide_sections = butterworth_band_pass_sections(3, 1000.0, 3000.0, kT);
+
   std::vector<FxlmsKernel> kernels = {FxlmsKernel::portable};
   if (fxlms_kernel_available(FxlmsKernel::avx2_fma))
     kernels.push_back(FxlmsKernel::avx2_fma);
@@ -825,13 +841,16 @@ TEST(ControlFxlms, EveryKernelComputesTheFxlmsRecursionOfTheHeader) {
     // leaves a margin of ~100 over the 4e-14 measured, while a wrong index or a missing term gives
     // differences of order 1.
     for (const auto& [bases, shat, n_filter] :
-         {std::tuple{yz, shat_yz, n6}, std::tuple{siso, shat_siso, n4}, std::tuple{siso, shat_two, n6},
-          std::tuple{odd, shat_odd, n10}}) {
+         {std::tuple{yz, shat_yz, one(n6)}, std::tuple{siso, shat_siso, one(n4)},
+          std::tuple{siso, shat_two, one(n6)}, std::tuple{odd, shat_odd, one(n10)},
+          std::tuple{yz, shat_yz, narrow_sections}, std::tuple{odd, shat_odd, wide_sections}}) {
       const auto [commands, weights] = difference_to_naive(bases, shat, n_filter, kernel, 3000);
       std::printf(
-          "[ kernels  ] %s, %zu references, %lld actuators, %lld errors: commands %.2g, weights %.2g\n",
+          "[ kernels  ] %s, %zu references, %lld actuators, %lld errors, N in %zu sections: commands %.2g, "
+          "weights %.2g\n",
           kernel == FxlmsKernel::portable ? "portable" : "avx2_fma", bases.size(),
-          static_cast<long long>(shat.rows()), static_cast<long long>(shat.cols()), commands, weights);
+          static_cast<long long>(shat.rows()), static_cast<long long>(shat.cols()), n_filter.size(), commands,
+          weights);
       EXPECT_LE(commands, 1e-11);
       EXPECT_LE(weights, 1e-11);
     }
@@ -912,6 +931,19 @@ TEST(ControlFxlms, EveryInvalidArgumentIsAnInputError) {
                         TransferFunction n, FxlmsOptions options = {}) {
     FxlmsController c(std::move(bases), std::move(s), n, std::move(options));
   };
+  // N as sections: none, one continuous or improper, or two sample times.
+  const auto make_sections = [&](std::vector<TransferFunction> sections) {
+    FxlmsController c({loop.basis}, shat, sections);
+  };
+  const std::vector<TransferFunction> sections = butterworth_band_pass_sections(2, 150.0, 200.0, kT);
+  EXPECT_TRUE(contains(input_error_of([&] { make_sections({}); }), "no sections"));
+  EXPECT_TRUE(contains(input_error_of([&] { make_sections({sections[0], continuous_tf}); }), "section 1"));
+  EXPECT_TRUE(contains(input_error_of([&] { make_sections({sections[0], improper}); }), "improper"));
+  EXPECT_TRUE(
+      contains(input_error_of([&] {
+                 make_sections({sections[0], butterworth_band_pass_sections(1, 150.0, 200.0, 2 * kT)[0]});
+               }),
+               "sample time"));
   EXPECT_TRUE(contains(input_error_of([&] { make({}, shat, loop.n_filter); }), "no references"));
   EXPECT_TRUE(contains(input_error_of([&] { make({{}}, shat, loop.n_filter); }), "no filters"));
   EXPECT_TRUE(contains(input_error_of([&] { make({loop.basis}, shat, continuous_tf); }), "continuous"));

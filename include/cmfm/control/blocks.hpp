@@ -111,8 +111,18 @@ TransferFunction low_pass_to_band_pass(const TransferFunction& low_pass, double 
 /// "a 50 Hz band-pass between 150 and 200 Hz"). Each order adds 20 dB/decade of rejection on both
 /// sides, which keeps resonances outside the band (the 30 Hz suspension of Ch. 4) out of the
 /// adaptation, where a real secondary-path estimate has the wrong phase. InputError unless
-/// 0 < f_low < f_high < 1 / (2 T).
+/// 0 < f_low < f_high < 1 / (2 T), and when the expanded polynomials no longer have the designed
+/// poles (a narrow band of high order: at 10 kHz, 150-200 Hz, order 5 and above), a numerical limit
+/// of any single polynomial ratio: use butterworth_band_pass_sections then.
 TransferFunction butterworth_band_pass(int order, double f_low_hz, double f_high_hz, double sample_time);
+
+/// The same band-pass as `order` second-order sections, N = N_0 N_1 ... N_(order-1): section k has
+/// one conjugate pair of poles (or, for a band wider than its centre at odd order, two real ones),
+/// one zero at z = 1 and one at z = -1, and unit gain at the prewarped centre. The cascade keeps
+/// the poles where they were designed at every order and width; FxlmsController runs it section
+/// by section. Same InputErrors for the arguments.
+std::vector<TransferFunction> butterworth_band_pass_sections(int order, double f_low_hz, double f_high_hz,
+                                                             double sample_time);
 
 /// Phase demodulation (Sec. 2.3.2, 2.3.4; Eq. 6.18-6.23): the sensor signals are mixed with the
 /// actuation frequency and low-pass filtered (a Bessel F_LP in the thesis), so that a disturbance at

@@ -136,6 +136,11 @@ class FxlmsController {
   /// wrong size or not finite, a kernel that is not available here).
   FxlmsController(std::vector<std::vector<TransferFunction>> bases, Eigen::MatrixXd secondary_path_estimate,
                   const TransferFunction& error_filter, FxlmsOptions options = {});
+  /// The same with N as a cascade N = N_0 N_1 ... (butterworth_band_pass_sections): a narrow
+  /// band-pass of high order keeps its poles only as sections. InputError also for no sections and
+  /// sections of different sample times.
+  FxlmsController(std::vector<std::vector<TransferFunction>> bases, Eigen::MatrixXd secondary_path_estimate,
+                  const std::vector<TransferFunction>& error_filter_sections, FxlmsOptions options = {});
   FxlmsController(const FxlmsController& other);
   FxlmsController& operator=(const FxlmsController& other);
   FxlmsController(FxlmsController&&) noexcept;
