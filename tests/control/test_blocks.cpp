@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <limits>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "cmfm/control/blocks.hpp"
@@ -370,9 +371,11 @@ TEST(ControlBlocks, ButterworthBandPassSectionsAgainstTheClosedForm) {
     EXPECT_INPUT_ERROR(butterworth_band_pass(bad, 150.0, 200.0, t), "order");
     EXPECT_INPUT_ERROR(butterworth_band_pass_sections(bad, 150.0, 200.0, t), "order");
   }
-  for (const auto& [low, high, period] :
+  for (const auto& band :
        {std::tuple{0.0, 200.0, t}, std::tuple{200.0, 150.0, t}, std::tuple{150.0, 5000.0, t},
         std::tuple{150.0, 200.0, 0.0}, std::tuple{kNan, 200.0, t}, std::tuple{150.0, 200.0, kInf}}) {
+    // Named copies: the macro's lambda may not capture structured bindings (C++17).
+    const double low = std::get<0>(band), high = std::get<1>(band), period = std::get<2>(band);
     EXPECT_INPUT_ERROR(butterworth_band_pass(2, low, high, period), "give 0 < f_low < f_high < 1 / (2 T)");
     EXPECT_INPUT_ERROR(butterworth_band_pass_sections(2, low, high, period),
                        "give 0 < f_low < f_high < 1 / (2 T)");
