@@ -795,8 +795,8 @@ TEST(ControlFxlms, EveryKernelComputesTheFxlmsRecursionOfTheHeader) {
   // references with 3 + 2 basis filters, 3 actuators, 1 error, N of order 6) and for SISO (N of
   // order 4); the staged unrolled stages (1 reference, 2 actuators, 2 errors); 4 references
   // with 5 + 1 + 3 + 2 filters (one of order 5), 6 actuators, 5 errors and N of order 10 (the
-  // run-time loops); and N as second-order sections, on the yz case (fused, 5 sections of the
-  // narrow band 150-200 Hz) and on the run-time path (3 sections).
+  // run-time loops); and N as sections, on the yz case (fused, 5 sections of the narrow band
+  // 150-200 Hz) and on the run-time path (3 second-order sections and a first-order one).
   // N is a wide band-pass (1-3 kHz) here: a narrow one of high order in one direct-form section is
   // ill-conditioned, and the two orders of evaluation (N F r against F N r) then differ by its
   // amplified round-off, not by a mistake (150-200 Hz: 7e-9 of the largest value at order 6, 6e-6
@@ -828,7 +828,9 @@ TEST(ControlFxlms, EveryKernelComputesTheFxlmsRecursionOfTheHeader) {
   // As sections, even a narrow band of order 10 is well-conditioned (as one polynomial it is
   // refused: butterworth_band_pass's test).
   const std::vector<TransferFunction> narrow_sections = butterworth_band_pass_sections(5, 150.0, 200.0, kT);
-  const std::vector<TransferFunction> wide_sections = butterworth_band_pass_sections(3, 1000.0, 3000.0, kT);
+  // The run-time path's N: three sections and a first-order one (padded to the second order).
+  std::vector<TransferFunction> wide_sections = butterworth_band_pass_sections(3, 1000.0, 3000.0, kT);
+  wide_sections.emplace_back(std::vector<double>{0.5, 0.5}, std::vector<double>{1.0, -0.2}, kT);
 
   std::vector<FxlmsKernel> kernels = {FxlmsKernel::portable};
   if (fxlms_kernel_available(FxlmsKernel::avx2_fma))
