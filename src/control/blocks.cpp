@@ -307,12 +307,23 @@ TransferFunction butterworth_low_pass(int order, double cutoff_hz) {
 
 namespace {
 
-// The poles of the discrete Butterworth band-pass in conjugate pairs (one pair per section), after
-// validating the arguments. Prewarped edges; analogue band-pass poles from the low-pass prototype
-// p_k by s^2 - p_k B s + w1 w2 = 0; then z = (1 + s T / 2) / (1 - s T / 2). The zeros are at z = 1
-// (s = 0) and z = -1 (s = infinity), one of each per pair.
-std::vector<std::pair<Complex, Complex>> butterworth_band_pass_poles(int order, double f_low_hz,
-                                                                     double f_high_hz, double sample_time) {
+// The discrete Butterworth band-pass: its poles in conjugate pairs (one pair per section; the zeros
+// are at z = 1 (s = 0) and z = -1 (s = infinity), one of each per pair) and the prewarped centre.
+struct ButterworthBandPass {
+  std::vector<std::pair<Complex, Complex>> pole_pairs;
+  double centre_hz = 0.0;  // sqrt(w1 w2) on the discrete frequency axis
+
+  // |(z - 1)(z + 1) / ((z - p)(z - q))| of pair k at the centre, from the factors (no polynomial).
+  double section_gain(std::size_t k, double sample_time) const {
+    const Complex z = std::exp(Complex(0.0, 2 * M_PI * centre_hz * sample_time));
+    return std::abs((z - 1.0) * (z + 1.0) / ((z - pole_pairs[k].first) * (z - pole_pairs[k].second)));
+  }
+};
+
+// Validates the arguments. Prewarped edges; analogue band-pass poles from the low-pass prototype
+// p_k by s^2 - p_k B s + w1 w2 = 0; then z = (1 + s T / 2) / (1 - s T / 2).
+ButterworthBandPass butterworth_band_pass_design(int order, double f_low_hz, double f_high_hz,
+                                                 double sample_time) {
   if (order < 1 || order > 10)
     throw InputError("Butterworth band-pass", "the order " + std::to_string(order) + " is not in 1 ... 10",
                      "give an order from 1 to 10");
@@ -341,71 +352,47 @@ std::vector<std::pair<Complex, Complex>> butterworth_band_pass_poles(int order, 
         upper.push_back(z);
     }
   }
-  std::vector<std::pair<Complex, Complex>> pairs;
+  ButterworthBandPass design;
   for (const Complex& z : upper)
-    pairs.emplace_back(z, std::conj(z));
+    design.pole_pairs.emplace_back(z, std::conj(z));
   for (std::size_t r = 0; r + 1 < real.size(); r += 2)
-    pairs.emplace_back(real[r], real[r + 1]);
-  return pairs;
-}
-
-// The prewarped centre sqrt(w1 w2) in Hz at the discrete frequency axis.
-double butterworth_centre_hz(double f_low_hz, double f_high_hz, double sample_time) {
-  const double w1 = 2 / sample_time * std::tan(M_PI * f_low_hz * sample_time);
-  const double w2 = 2 / sample_time * std::tan(M_PI * f_high_hz * sample_time);
-  return std::atan(std::sqrt(w1 * w2) * sample_time / 2) / (M_PI * sample_time);
-}
-
-// |(z - 1)(z + 1) / ((z - p)(z - q))| at z = e^(i 2 pi f T), from the factors (no polynomial).
-double section_gain(const std::pair<Complex, Complex>& poles, double frequency_hz, double sample_time) {
-  const Complex z = std::exp(Complex(0.0, 2 * M_PI * frequency_hz * sample_time));
-  return std::abs((z - 1.0) * (z + 1.0) / ((z - poles.first) * (z - poles.second)));
+    design.pole_pairs.emplace_back(real[r], real[r + 1]);
+  design.centre_hz = std::atan(std::sqrt(centre2) * sample_time / 2) / (M_PI * sample_time);
+  return design;
 }
 
 }  // namespace
 
 std::vector<TransferFunction> butterworth_band_pass_sections(int order, double f_low_hz, double f_high_hz,
                                                              double sample_time) {
-  const std::vector<std::pair<Complex, Complex>> pairs =
-      butterworth_band_pass_poles(order, f_low_hz, f_high_hz, sample_time);
-  const double centre_hz = butterworth_centre_hz(f_low_hz, f_high_hz, sample_time);
+  const ButterworthBandPass design = butterworth_band_pass_design(order, f_low_hz, f_high_hz, sample_time);
   std::vector<TransferFunction> sections;
-  for (const auto& pair : pairs) {
+  for (std::size_t k = 0; k < design.pole_pairs.size(); ++k) {
+    const auto& [pole, other] = design.pole_pairs[k];
     sections.push_back(TransferFunction::from_zeros_poles_gain(
-        {1.0, -1.0}, {pair.first, pair.second}, 1.0 / section_gain(pair, centre_hz, sample_time),
-        sample_time));
+        {1.0, -1.0}, {pole, other}, 1.0 / design.section_gain(k, sample_time), sample_time));
   }
   return sections;
 }
 
 TransferFunction butterworth_band_pass(int order, double f_low_hz, double f_high_hz, double sample_time) {
-  const std::vector<std::pair<Complex, Complex>> pairs =
-      butterworth_band_pass_poles(order, f_low_hz, f_high_hz, sample_time);
-  const double centre_hz = butterworth_centre_hz(f_low_hz, f_high_hz, sample_time);
+  const ButterworthBandPass design = butterworth_band_pass_design(order, f_low_hz, f_high_hz, sample_time);
   std::vector<Complex> zeros, poles;
   double gain = 1.0;
-  for (const auto& pair : pairs) {
+  for (std::size_t k = 0; k < design.pole_pairs.size(); ++k) {
     zeros.insert(zeros.end(), {1.0, -1.0});
-    poles.insert(poles.end(), {pair.first, pair.second});
-    gain /= section_gain(pair, centre_hz, sample_time);
+    poles.insert(poles.end(), {design.pole_pairs[k].first, design.pole_pairs[k].second});
+    gain /= design.section_gain(k, sample_time);
   }
   const TransferFunction filter = TransferFunction::from_zeros_poles_gain(zeros, poles, gain, sample_time);
   // The expanded denominator of a narrow band of high order no longer has the designed poles (at
   // 10 kHz, 150-200 Hz: order 5 moves them by 5e-3, twice their distance to the unit circle, and the
-  // response is 16 % off; order 6 is unstable). Its roots (the companion matrix's eigenvalues,
+  // response is 16 % off; order 6 is unstable). Its roots (the eigenvalues of the companion matrix,
   // backward stable) must stay within 1 % of each designed pole's distance to the unit circle.
-  const std::vector<double>& a = filter.denominator();
-  const auto n = static_cast<Eigen::Index>(a.size()) - 1;
-  Eigen::MatrixXd companion = Eigen::MatrixXd::Zero(n, n);
-  for (Eigen::Index c = 0; c < n; ++c)
-    companion(0, c) = -a[static_cast<std::size_t>(c) + 1] / a[0];
-  companion.diagonal(-1).setOnes();
-  const Eigen::VectorXcd roots = Eigen::EigenSolver<Eigen::MatrixXd>(companion, false).eigenvalues();
+  const Eigen::VectorXcd roots = control::poles(to_state_space(filter));
   double worst = 0.0;
-  for (const Complex& pole : poles) {
-    const double moved = (roots.array() - pole).abs().minCoeff();
-    worst = std::max(worst, moved / (1.0 - std::abs(pole)));
-  }
+  for (const Complex& pole : poles)
+    worst = std::max(worst, (roots.array() - pole).abs().minCoeff() / (1.0 - std::abs(pole)));
   if (!(worst <= 1e-2)) {
     throw InputError("Butterworth band-pass",
                      "order " + std::to_string(order) + " over " + format_number(f_low_hz) + " ... " +

@@ -180,12 +180,11 @@ FxlmsController::FxlmsController(std::vector<std::vector<TransferFunction>> base
     throw InputError(where, "the error filter N has no sections", "give N as one transfer function or more");
   std::vector<DiscreteFilter> n_sections;
   std::size_t n_order = 0;
+  sample_time_ = error_filter_sections.front().sample_time();
   for (std::size_t s = 0; s < error_filter_sections.size(); ++s) {
     const std::string which = where + ": error filter N" +
                               (error_filter_sections.size() > 1 ? ", section " + std::to_string(s) : "");
     check_discrete(error_filter_sections[s], which);
-    if (s == 0)
-      sample_time_ = error_filter_sections[s].sample_time();
     if (!same_sample_time(error_filter_sections[s].sample_time(), sample_time_)) {
       throw InputError(which,
                        "has the sample time " + format_number(error_filter_sections[s].sample_time()) +

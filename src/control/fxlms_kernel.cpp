@@ -112,6 +112,19 @@ inline __attribute__((always_inline)) Lanes filter(std::size_t order_at_run_time
   return y;
 }
 
+// N on one lane vector: `sections` sections of order n in series, section s's coefficients at
+// b, a + lanes (n + 1) s and its states at state + lanes n s.
+template <int Order>
+inline __attribute__((always_inline)) Lanes cascade(std::size_t order_at_run_time, std::size_t sections,
+                                                    const double* b, const double* a, double* state,
+                                                    Lanes u) {
+  const std::size_t n = size_of<Order>(order_at_run_time);
+  for (std::size_t section = 0; section < sections; ++section)
+    u = filter<Order>(n, b + kLanes * (n + 1) * section, a + kLanes * (n + 1) * section,
+                      state + kLanes * n * section, u);
+  return u;
+}
+
 // N on the channels [r; e] (bank_inputs[0 .. lanes V)), into bank_inputs[lanes V .. 2 lanes V),
 // section by section. (Local copies of the pointers throughout: for the compiler, the stores
 // through double* could otherwise change them.)
@@ -121,17 +134,13 @@ void error_bank(const FxlmsKernelData& data) {
   const std::size_t sections = data.error_sections;
   const double *b = data.error_numerator, *a = data.error_denominator;
   double *in = data.bank_inputs, *out = data.bank_inputs + kLanes * vectors, *state = data.error_state;
-  for (std::size_t v = 0; v < vectors; ++v, in += kLanes, out += kLanes) {
+  for (std::size_t v = 0; v < vectors; ++v, in += kLanes, out += kLanes, state += kLanes * n * sections) {
     // Built from scalar loads: a vector load of the scalar stores just made would stall on store
     // forwarding.
     Lanes u;
     for (std::size_t l = 0; l < kLanes; ++l)
       u[l] = in[l];
-    for (std::size_t section = 0; section < sections; ++section, state += kLanes * n) {
-      const std::size_t at = kLanes * (n + 1) * section;
-      u = filter<Order>(n, b + at, a + at, state, u);
-    }
-    store(out, u);
+    store(out, cascade<Order>(n, sections, b, a, state, u));
   }
 }
 
@@ -271,9 +280,9 @@ bool step_sized(const FxlmsKernelData& data, const double* references, const dou
          (!data.adapt || result.weight_norm2 <= data.weight_limit2);
 }
 
-// The whole sample in one function for the common shapes (see fused_shapes): the same recursion as
+// The whole sample in one function for the common shapes (see FusedShapesOf): the same recursion as
 // step_sized and its stages, but with every size and the bank's wiring fixed at compile time, so
-// that the channels, N r, N e, x, N x, the weights and the commands stay in registers, a basis
+// that the channels, N r, N e, x, N x and the commands stay in registers, a basis
 // filter's input is a register broadcast, there are no calls between the stages, and the chains
 // from the inputs to mu(n) and |w(n+1)|^2 are short (sums as trees, the commands before the
 // division). VectorsOf...: the vectors of each reference's basis filters in the bank half
@@ -325,15 +334,9 @@ struct Fused {
     if (!(sum_of(finite) == 0.0))  // nothing is touched
       return false;
     Lanes filtered[kVectors];  // N r, N e
-    for (std::size_t v = 0; v < kVectors; ++v) {
-      filtered[v] = channels[v];
-      for (std::size_t section = 0; section < NSections; ++section) {
-        const std::size_t at = kLanes * (NOrder + 1) * section;
-        filtered[v] =
-            filter<NOrder>(NOrder, data.error_numerator + at, data.error_denominator + at,
-                           data.error_state + kLanes * NOrder * (NSections * v + section), filtered[v]);
-      }
-    }
+    for (std::size_t v = 0; v < kVectors; ++v)
+      filtered[v] = cascade<NOrder>(NOrder, NSections, data.error_numerator, data.error_denominator,
+                                    data.error_state + kLanes * NOrder * NSections * v, channels[v]);
     Lanes x[kRaw], filtered_x[kRaw];
     const double *b = data.bank_numerator, *a = data.bank_denominator;
     double* state = data.bank_state;

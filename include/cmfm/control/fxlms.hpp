@@ -101,8 +101,8 @@ std::vector<std::complex<double>> feedforward_response(const std::vector<Transfe
 /// Which compiled form of the per-sample arithmetic FxlmsController::step runs. Both compute the
 /// recursion above; they differ in rounding only (fused multiply-adds, and the lane count changes
 /// the order of the sums). Either way the common shapes (SISO and two references, three actuators,
-/// one error sensor; N of order 2 to 8 and basis filters of order 2) run one function fused over
-/// the whole sample, the others a staged one.
+/// one error sensor; N of order 2 to 8 or 2 to 5 second-order sections, basis filters of order 2)
+/// run one function fused over the whole sample, the others a staged one.
 enum class FxlmsKernel {
   automatic,  ///< avx2_fma where the CPU and the build have it, else portable
   portable,   ///< any CPU; IEEE double arithmetic without fused multiply-adds
