@@ -20,11 +20,16 @@ include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Spectra 1.0 REQUIRED)
-find_package(SuiteSparse REQUIRED)   # cmake/FindSuiteSparse.cmake: CHOLMOD, UMFPACK, KLU
+find_package(SuiteSparse REQUIRED)   # cmake/FindSuiteSparse.cmake: CHOLMOD and KLU (not UMFPACK)
 find_package(yaml-cpp 0.6 REQUIRED)
 find_package(muparser 2.2 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)   # state-space JSON files read by the evaluation loader
 find_package(PkgConfig REQUIRED)
+# The Python of the tests, the benchmarks and `cmfm-control --plot`: the project's virtual
+# environment .venv/ (scripts/setup.sh) when it is there, so that nobody has to activate it.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/.venv/bin/python")
+  set(Python3_EXECUTABLE "${CMAKE_CURRENT_SOURCE_DIR}/.venv/bin/python" CACHE FILEPATH "Python for tests and plots")
+endif()
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)   # MATLAB .mat files (Debian libmatio-dev)
 
 set(cmfm_warnings -Wall -Wextra -Wpedantic -Werror)

@@ -7,13 +7,16 @@ target_compile_options(cmfm_app PRIVATE ${cmfm_warnings})
 install(TARGETS cmfm_app RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # cmfm-control: the control-evaluation app (docs/control-format.md); plots through the bundled
-# matplotlib script, found next to the sources or where it is installed.
+# matplotlib script, found next to the sources or where it is installed, run by the Python found at
+# configure time (the project's .venv/ when it is there; CMFM_PYTHON overrides it at run time).
+find_package(Python3 COMPONENTS Interpreter QUIET)
 add_executable(cmfm_control_app cmfm_control.cpp)
 set_target_properties(cmfm_control_app PROPERTIES OUTPUT_NAME cmfm-control)
 target_link_libraries(cmfm_control_app PRIVATE cmfm::cmfm CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(cmfm_control_app PRIVATE ${cmfm_warnings})
 target_compile_definitions(cmfm_control_app PRIVATE
   CMFM_SOURCE_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_curves.py"
-  CMFM_INSTALLED_PLOT_SCRIPT="${CMAKE_INSTALL_FULL_DATADIR}/cmfm/plot_curves.py")
+  CMFM_INSTALLED_PLOT_SCRIPT="${CMAKE_INSTALL_FULL_DATADIR}/cmfm/plot_curves.py"
+  CMFM_PYTHON_EXECUTABLE="${Python3_EXECUTABLE}")
 install(TARGETS cmfm_control_app RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/scripts/plot_curves.py DESTINATION ${CMAKE_INSTALL_DATADIR}/cmfm)

@@ -30,6 +30,8 @@
 #   --table-only            rebuild DIR/results.md from DIR/results.jsonl and print it (no runs)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# The project's virtual environment (scripts/setup.sh) has numpy and SciPy.
+python3() { "$PWD/.venv/bin/python" "$@"; }
 
 blas=system
 cases="lattice-1e4,loop-1e4,loops4-1e4,loop-1e5,loops40-1e5,lattice-1e5,lattice-1e6"

@@ -1,7 +1,8 @@
-# FindSuiteSparse: the parts of SuiteSparse cmfm uses (Debian's libsuitesparse-dev ships no CMake
-# config before SuiteSparse 7). Defines the imported target SuiteSparse::SuiteSparse.
+# FindSuiteSparse: the parts of SuiteSparse cmfm uses, CHOLMOD and KLU with their orderings; never
+# UMFPACK (GPL), which no code calls. Debian's libsuitesparse-dev ships no CMake config before
+# SuiteSparse 7. Defines the imported target SuiteSparse::SuiteSparse.
 find_path(SuiteSparse_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
-set(_cmfm_ss_libs cholmod umfpack klu btf amd camd colamd ccolamd suitesparseconfig)
+set(_cmfm_ss_libs cholmod klu btf amd camd colamd ccolamd suitesparseconfig)
 set(SuiteSparse_LIBRARIES "")
 foreach(_lib IN LISTS _cmfm_ss_libs)
   find_library(SuiteSparse_${_lib}_LIBRARY ${_lib})
@@ -11,7 +12,7 @@ foreach(_lib IN LISTS _cmfm_ss_libs)
 endforeach()
 include(FindPackageHandleStandardArgs)
 find_package_handle_standard_args(SuiteSparse REQUIRED_VARS SuiteSparse_INCLUDE_DIR
-  SuiteSparse_cholmod_LIBRARY SuiteSparse_umfpack_LIBRARY SuiteSparse_klu_LIBRARY
+  SuiteSparse_cholmod_LIBRARY SuiteSparse_klu_LIBRARY
   SuiteSparse_suitesparseconfig_LIBRARY)
 if(SuiteSparse_FOUND AND NOT TARGET SuiteSparse::SuiteSparse)
   add_library(SuiteSparse::SuiteSparse INTERFACE IMPORTED)

@@ -7,11 +7,12 @@ packages=(
   build-essential cmake ninja-build pkg-config
   clang clang-format libclang-rt-14-dev   # fuzzing and sanitizer runtimes; formatting
   libeigen3-dev libspectra-dev            # dense/sparse linear algebra, sparse eigensolvers
-  libsuitesparse-dev                      # CHOLMOD (sparse Cholesky), UMFPACK, KLU
+  libsuitesparse-dev                      # CHOLMOD (sparse Cholesky) and KLU; UMFPACK is not linked
   libyaml-cpp-dev libmuparser-dev         # model files and expressions
   libcli11-dev nlohmann-json3-dev         # command line, JSON output
   libmatio-dev                            # MATLAB .mat export
   libgtest-dev libgmock-dev               # tests
+  python3 python3-venv                    # the project's virtual environment .venv/ (below)
 )
 
 SUDO=""
@@ -26,7 +27,18 @@ if [ "${#missing[@]}" -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-# numpy/scipy are independent oracles in tests and the comparison in benchmarks; pytest and
-# PyYAML run the command-line tests.
-python3 -c "import numpy, scipy, pytest, yaml, matplotlib" 2>/dev/null ||
-  python3 -m pip install --quiet numpy scipy pytest pyyaml control matplotlib
+# numpy/scipy/python-control are independent oracles in tests and the comparison in benchmarks;
+# pytest and PyYAML run the command-line tests; matplotlib draws `cmfm-control --plot`. Debian's
+# python3 is externally managed (PEP 668), so they go into the project's own virtual environment
+# .venv/ (git-ignored), made from Debian's interpreter. The build finds it there (CMakeLists.txt), so
+# the tests, the plots and the benchmarks use it without anyone activating it.
+root="$(cd "$(dirname "$0")/.." && pwd)"
+system_python=/usr/bin/python3
+[ -x "$system_python" ] || system_python=$(command -v python3)
+venv="$root/.venv"
+if ! "$venv/bin/python" -c "import sys" 2>/dev/null; then
+  rm -rf "$venv"
+  "$system_python" -m venv "$venv"
+fi
+"$venv/bin/python" -c "import numpy, scipy, pytest, yaml, control, matplotlib" 2>/dev/null ||
+  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check numpy scipy pytest pyyaml control matplotlib

@@ -12,7 +12,7 @@ phase() { echo "== [$SECONDS s] $*"; }
 phase "style: every C++ file as clang-format (.clang-format) writes it"
 find include src apps tests examples bench -name '*.cpp' -o -name '*.hpp' | xargs clang-format --dry-run -Werror
 
-python=$(command -v python3)  # the interpreter that has numpy, scipy and pytest
+python="$PWD/.venv/bin/python"  # the project's virtual environment (scripts/setup.sh)
 phase "Release build"
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMFM_BUILD_BENCH=ON -DPython3_EXECUTABLE="$python" >/dev/null
 cmake --build build -j "$jobs"
