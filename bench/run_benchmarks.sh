@@ -31,7 +31,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # The project's virtual environment (scripts/setup.sh) has numpy and SciPy.
-python3() { "$PWD/.venv/bin/python" "$@"; }
+venv_python="$PWD/.venv/bin/python"
+python3() { "$venv_python" "$@"; }
 
 blas=system
 cases="lattice-1e4,loop-1e4,loops4-1e4,loop-1e5,loops40-1e5,lattice-1e5,lattice-1e6"
