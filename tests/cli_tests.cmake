@@ -22,3 +22,15 @@ add_test(NAME control_cli_tests
           --cmfm $<TARGET_FILE:cmfm_app> --cmfm-control $<TARGET_FILE:cmfm_control_app>
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(control_cli_tests PROPERTIES TIMEOUT 900 LABELS cli ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
+
+# The hardening suites (tests/test_hardening_*.py: hostile and careless input, output safety,
+# bounded work, no silently wrong answer), one CTest entry per file so that they run in parallel.
+file(GLOB cmfm_hardening_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/test_hardening_*.py)
+foreach(suite IN LISTS cmfm_hardening_tests)
+  get_filename_component(suite_name ${suite} NAME_WE)
+  add_test(NAME ${suite_name}
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${suite}
+            --cmfm $<TARGET_FILE:cmfm_app> --cmfm-control $<TARGET_FILE:cmfm_control_app>
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(${suite_name} PROPERTIES TIMEOUT 900 LABELS cli ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
+endforeach()

@@ -2,7 +2,7 @@
 //
 // Every error says where (a file:line:column for input, or the node / element / DOF of a model),
 // what is wrong, and what to do about it. The library never prints and never exits; applications
-// catch cmfm::Error and map InputError to exit status 2 and the numerical ones to 1.
+// catch cmfm::Error and map InputError to exit status 2, the numerical ones to 1 and IoError to 3.
 #pragma once
 
 #include <stdexcept>
@@ -39,6 +39,13 @@ class MechanismError : public Error {
 
  private:
   std::vector<std::string> free_dofs_;
+};
+
+/// A file that could not be written or read for a reason other than its content: a full disk, a
+/// missing permission, a failed rename. Not bad input: the same command may succeed elsewhere.
+class IoError : public Error {
+ public:
+  using Error::Error;
 };
 
 /// An iterative solver stopped without meeting its tolerance, or a factorisation failed.
