@@ -50,6 +50,7 @@ endif()
 # exported state-space models link it alone; cmfm links it publicly.
 add_library(cmfm_control
   src/error.cpp
+  src/input_file.cpp
   src/control/lti.cpp
   src/control/blocks.cpp
   src/control/fxlms.cpp

@@ -41,9 +41,10 @@
 namespace cmfm::test {
 namespace {
 
-// CMake compiles this file by its absolute path, so __FILE__ locates the source tree.
+// CMFM_SOURCE_DIR (tests/CMakeLists.txt) locates the source tree; __FILE__ would not under a
+// compiler cache that rewrites paths to relative ones.
 std::string example_path(const std::string& name) {
-  return (std::filesystem::path(__FILE__).parent_path().parent_path() / "examples" / name).string();
+  return (std::filesystem::path(CMFM_SOURCE_DIR) / "examples" / name).string();
 }
 
 double relative_error(double value, double expected) {

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "../format.hpp"
+#include "../input_file.hpp"
 #include "cmfm/control/blocks.hpp"
 #include "cmfm/mat_file.hpp"
 #include "yaml_reader.hpp"
@@ -27,20 +28,16 @@ using detail::Located;
 constexpr int kFormatVersion = 1;
 constexpr double kStandardGravity = 9.80665;  // [m/s^2], for PSDs given in g^2/Hz
 
-// Regular files up to 64 MiB: a device (/dev/zero) or a huge file would read without end.
+// Regular files up to 64 MiB: a device (/dev/zero) or a huge file would read without end, a FIFO
+// would block.
 std::string read_text(const std::string& path) {
-  std::error_code error;
-  std::ifstream in(path, std::ios::binary);
-  if (!in || !std::filesystem::is_regular_file(path, error))
-    throw ModelFileError({path, 1, 1}, "cannot read the file (missing, not a regular file, or not readable)",
-                         "check the path and the permissions");
-  const auto size = std::filesystem::file_size(path, error);
-  if (error || size > (64u << 20))
-    throw ModelFileError({path, 1, 1}, "the file is larger than 64 MiB",
-                         "give an evaluation or state-space file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
+  try {
+    return detail::read_input_file(path, 64u << 20, "the file");
+  } catch (const IoError&) {
+    throw;
+  } catch (const InputError& error) {
+    throw ModelFileError({path, 1, 1}, error.problem(), error.fix());
+  }
 }
 
 struct PlantEntry {

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "../format.hpp"
+#include "../input_file.hpp"
 #include "../suggestion.hpp"
 #include "cmfm/tube_path.hpp"
 #include "yaml_reader.hpp"
@@ -235,28 +236,15 @@ YAML::Node Loader::parse(const std::string& text, const std::string& file) const
   }
 }
 
+// The model file or an include, placed at `from` (the include's line, or path:1:1) when refused.
 std::string read_file(const std::string& path, const SourceLocation& from, std::size_t max_size) {
-  std::error_code error;
-  const auto size = std::filesystem::file_size(path, error);
-  if (error || std::filesystem::is_directory(path)) {
-    throw ModelFileError(from,
-                         "cannot read the model file '" + path + "'" +
-                             (error ? ": " + error.message() : std::string(": it is a directory")),
-                         "check the path");
+  try {
+    return detail::read_input_file(path, max_size, "the model file '" + path + "'");
+  } catch (const IoError& error) {
+    throw IoError(from.str(), error.problem(), error.fix());
+  } catch (const InputError& error) {
+    throw ModelFileError(from, error.problem(), error.fix());
   }
-  if (size > max_size) {
-    throw ModelFileError(
-        from,
-        "the model file '" + path + "' is " + std::to_string(size) + " bytes, more than the limit of " +
-            std::to_string(max_size),
-        "a model file describes geometry, not meshes: use tube paths with max_element_length");
-  }
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in)
-    throw ModelFileError(from, "cannot read the model file '" + path + "'", "check the path and permissions");
-  return text.str();
 }
 
 void Loader::read_document(const std::string& source, const std::string& file,

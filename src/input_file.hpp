@@ -1,0 +1,17 @@
+// Private: reading an input file whole, without blocking and without reading more than a limit.
+#pragma once
+
+#include <cstddef>
+#include <string>
+
+namespace cmfm::detail {
+
+/// The contents of the regular file at `path`, read whole. A path that is not a regular file (a
+/// directory, a FIFO, a device, a socket) is refused before anything is read from it: it is opened
+/// with O_NONBLOCK and checked with fstat on the opened descriptor, so that a FIFO cannot block the
+/// open and a path swapped between a check and the open cannot slip through. A file larger than
+/// `max_bytes` is refused from its size, before any allocation. `what` names the file in messages
+/// ("the model file", "the PSD file"). Throws InputError whose where() is "path:1:1".
+std::string read_input_file(const std::string& path, std::size_t max_bytes, const std::string& what);
+
+}  // namespace cmfm::detail
