@@ -7,7 +7,7 @@
 //   M11 q'' + (D11 + Phi C1) q' + (K11 + Phi^2 N2 + p Np) q = f - M12 a0 - ...
 //
 // C1 is the Coriolis matrix per kg/s of mass flow, N2 the centrifugal matrix per (kg/s)^2 and Np
-// the pressure matrix per Pa; flow therefore never needs a new assembly (DESIGN.md).
+// the pressure matrix per Pa; flow therefore never needs a new assembly (docs/architecture.md).
 #pragma once
 
 #include <Eigen/Core>
@@ -57,7 +57,7 @@ struct System {
   PartitionedMatrix flow_stiffness;      ///< N2 per (kg/s)^2
   PartitionedMatrix pressure_stiffness;  ///< Np per Pa
   /// R (n x 6): the free DOFs' rigid-body motion for a unit casing motion x0 about the casing
-  /// reference point, so that q = q_r + R x0 (DESIGN.md, "Casing and base excitation").
+  /// reference point, so that q = q_r + R x0 (docs/formulation.md §7).
   MatrixX6 rigid_influence;
 
   std::size_t size() const { return dofs.size(); }

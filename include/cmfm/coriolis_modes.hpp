@@ -36,7 +36,7 @@ struct CoriolisModeOptions {
   /// Modes nearest this frequency [Hz] are returned, sorted by frequency; 0 means the lowest.
   double target_hz = 0.0;
   /// Modal damping ratio added to every basis mode in the projection, D_red += 2 zeta omega_i
-  /// (DESIGN.md: modal damping lives in the reduced model). 0: only the assembled D.
+  /// (modal damping lives in the reduced model). 0: only the assembled D.
   double modal_damping_ratio = 0.0;
   double tolerance = 1e-12;   ///< sparse solver: relative tolerance of the Ritz values
   int max_iterations = 1000;  ///< sparse solver: Arnoldi restarts

@@ -5,8 +5,8 @@
 //   z'' + (D_red + Phi C_red) z' + (K_red + Phi^2 N2_red + p Np_red) z = V^T f - F_dis a0 - ...
 // where C_red = V^T C1 V is per kg/s (skew-symmetric between fixed ends), N2_red per (kg/s)^2,
 // Np_red per Pa, and F_dis = V^T (M11 R + M12) couples the casing accelerations a0 (3
-// translations, 3 rotations about the casing reference point) into the modes (DESIGN.md, "Casing
-// and base excitation"; the thesis' V^T M12 in its absolute coordinates).
+// translations, 3 rotations about the casing reference point) into the modes (docs/formulation.md §7,
+// casing and partitions; the thesis' V^T M12 in its absolute coordinates).
 #pragma once
 
 #include <Eigen/Core>

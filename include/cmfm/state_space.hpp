@@ -9,7 +9,7 @@
 // The casing accelerations a0 = (ax, ay, az, aRx, aRy, aRz) are about a reference point (the
 // model's casing reference, or one given per export). The velocity terms of the casing motion
 // (Coriolis and damping forces of a moving casing, O(Phi) and O(D) against the inertia term) are
-// not in the model (DESIGN.md, "Casing and base excitation").
+// not in the model (docs/formulation.md §7).
 //
 // Static correction (mode acceleration): for displacement outputs the residual flexibility
 //   D += g ((K + N)^-1 f - V (K_red + N_red)^-1 V^T f)
