@@ -102,6 +102,7 @@ add_library(cmfm
   src/modal/coriolis_modes.cpp
   src/modal/phase_difference.cpp
   src/modal/flow_sweep.cpp
+  src/modal/stability.cpp
   src/modal/state_space.cpp
   src/io/mat_file.cpp
   src/io/matrix_market.cpp

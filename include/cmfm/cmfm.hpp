@@ -20,6 +20,7 @@
 #include "cmfm/progress.hpp"
 #include "cmfm/reduced_model.hpp"
 #include "cmfm/section.hpp"
+#include "cmfm/stability.hpp"
 #include "cmfm/state_space.hpp"
 #include "cmfm/transducer_matrices.hpp"
 #include "cmfm/transducers.hpp"

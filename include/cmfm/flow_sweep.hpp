@@ -7,9 +7,13 @@
 //   - tracking: mode j of a step continues the mode i of the previous step with the largest
 //     MAC_ij = |z_i^H z_j|^2 / (|z_i|^2 |z_j|^2) (greedy, best pairs first);
 //   - stability: the step is unstable when some eigenvalue of the whole reduced problem (not
-//     only the tracked modes) has Re s > growth_tolerance * |s|_max; the kind is divergence
-//     when that eigenvalue is real (a frequency has gone through zero), flutter when it
-//     oscillates (a growth rate has crossed zero at omega > 0).
+//     only the tracked modes) has Re s > growth_tolerance * |s|_max (assess_stability,
+//     cmfm/stability.hpp); the kind is divergence when that eigenvalue is real (a frequency has
+//     gone through zero), flutter when it oscillates (a growth rate has crossed zero at omega > 0);
+//   - between two stable steps whose reduced stiffness has a different number of negative
+//     eigenvalues, the change points are located and probed: a divergence window that opens and
+//     closes within one step is found. A flutter window that does so is not (the resolution
+//     limit of the grid).
 #pragma once
 
 #include <optional>
@@ -17,6 +21,7 @@
 
 #include "cmfm/coriolis_modes.hpp"
 #include "cmfm/reduced_model.hpp"
+#include "cmfm/stability.hpp"
 
 namespace cmfm {
 
@@ -32,6 +37,12 @@ struct CriticalFlow {
   double mass_flow = 0.0;     ///< Phi_cr [kg/s], bracketed to bisection_tolerance
   double frequency_hz = 0.0;  ///< of the mode losing stability (0 for divergence)
   int bisection_steps = 0;
+  /// The first step is unstable already: mass_flow is that step's, the loss of stability is
+  /// below the swept range (no crossing was located).
+  bool starts_unstable = false;
+  /// Both neighbouring steps are stable: the window was found inside the step from a change of
+  /// the reduced stiffness' negative eigenvalue count.
+  bool inside_step = false;
 };
 
 struct FlowSweepStep {
@@ -42,6 +53,8 @@ struct FlowSweepStep {
   std::vector<double> mac;       ///< MAC with the previous step's mode (1 for the first step)
   double max_growth_rate = 0.0;  ///< max Re s over the whole reduced problem [1/s]
   bool stable = true;
+  std::vector<UnstableEigenvalue> unstable;  ///< of the whole reduced problem, largest growth first
+  int negative_stiffness = 0;                ///< negative_stiffness_count at this step
 };
 
 struct FlowSweep {
@@ -51,7 +64,7 @@ struct FlowSweep {
 
 /// Sweeps `mass_flows` (monotonic) at pressure p. Throws InputError for an empty or
 /// non-monotonic list or bad options, NumericalError when an eigensolve fails. A sweep that
-/// starts unstable reports critical at its first flow with bisection_steps = 0.
+/// starts unstable reports critical at its first flow with starts_unstable set.
 FlowSweep sweep_flow(const ReducedModel& reduced, const std::vector<double>& mass_flows, double pressure,
                      const SweepOptions& options = {});
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "cmfm/error.hpp"
@@ -18,22 +19,79 @@ double mac(const CoriolisMode& a, const CoriolisMode& b) {
   return denominator > 0 ? std::norm(x.dot(y)) / denominator : 0.0;
 }
 
-struct Stability {
-  double max_growth_rate = 0.0;
-  std::complex<double> worst;  // the eigenvalue with the largest real part
-  bool stable = true;
-};
+// The kind and frequency of the mode that loses stability: the fastest-growing one of an
+// unstable step.
+CriticalFlow losing_stability(const Stability& unstable) {
+  const UnstableEigenvalue& worst = unstable.unstable.front();
+  CriticalFlow critical;
+  critical.kind = worst.kind == UnstableEigenvalue::Kind::divergence ? CriticalFlow::Kind::divergence
+                                                                     : CriticalFlow::Kind::flutter;
+  critical.frequency_hz = std::abs(worst.frequency_hz());
+  return critical;
+}
 
-Stability stability(const ReducedModel& reduced, double mass_flow, double pressure,
-                    const SweepOptions& options) {
-  const Eigen::VectorXcd eigenvalues =
-      coriolis_eigenvalues(reduced, {mass_flow, pressure}, options.modes.modal_damping_ratio);
-  Eigen::Index worst = 0;
-  Stability out;
-  out.max_growth_rate = eigenvalues.real().maxCoeff(&worst);
-  out.worst = eigenvalues[worst];
-  out.stable = !(out.max_growth_rate > options.growth_tolerance * eigenvalues.cwiseAbs().maxCoeff());
-  return out;
+// The critical flow and kind between `low` (stable) and `high` (unstable there, `at_high`), by
+// bisection on the stability verdict.
+CriticalFlow bisect_critical_flow(const ReducedModel& reduced, double low, double high, Stability at_high,
+                                  double pressure, const SweepOptions& options) {
+  int bisection_steps = 0;
+  while (std::abs(high - low) > options.bisection_tolerance * std::max(std::abs(low), std::abs(high)) &&
+         bisection_steps < 200) {
+    const double middle = 0.5 * (low + high);
+    Stability at_middle = assess_stability(reduced, {middle, pressure}, options.modes.modal_damping_ratio,
+                                           options.growth_tolerance);
+    if (at_middle.stable) {
+      low = middle;
+    } else {
+      high = middle;
+      at_high = std::move(at_middle);
+    }
+    ++bisection_steps;
+  }
+  CriticalFlow critical = losing_stability(at_high);
+  critical.mass_flow = 0.5 * (low + high);
+  critical.bisection_steps = bisection_steps;
+  return critical;
+}
+
+// An unstable flow strictly between two stable steps whose reduced stiffness has a different
+// number of negative eigenvalues (`negative_low` at `low`, `negative_high` at `high`): such a
+// change means a stiffness eigenvalue went through zero, i.e. s = 0 was an eigenvalue of the
+// quadratic problem, and a divergence window may have opened and closed again between the grid
+// points (the clamped pipe at beta = 0.5 diverges at u = 2 pi and is held stable again by its
+// Coriolis coupling from u = 8.99, where its second stiffness eigenvalue goes negative). Each
+// change point is located by bisection on the count and the problem probed just beyond it, where
+// a divergence grows as the square root of the distance. A window that opens without a
+// stiffness eigenvalue going through zero (flutter) and closes within one step is not found.
+struct InsideStep {
+  double mass_flow;
+  Stability stability;
+};
+std::optional<InsideStep> unstable_inside_step(const ReducedModel& reduced, double low, int negative_low,
+                                               double high, int negative_high, double pressure,
+                                               const SweepOptions& options) {
+  auto negative_at = [&](double flow) { return negative_stiffness_count(reduced, {flow, pressure}); };
+  // Every pass moves past one change point; the count cannot change more often than it has
+  // eigenvalues.
+  for (Eigen::Index pass = 0; pass < reduced.size() && negative_low != negative_high; ++pass) {
+    double before = low, after = high;
+    for (int step = 0;
+         step < 200 &&
+         std::abs(after - before) > options.bisection_tolerance * std::max(std::abs(before), std::abs(after));
+         ++step) {
+      const double middle = 0.5 * (before + after);
+      (negative_at(middle) == negative_low ? before : after) = middle;
+    }
+    for (const double probe : {after, after + 1e-3 * (high - after)}) {
+      Stability at_probe = assess_stability(reduced, {probe, pressure}, options.modes.modal_damping_ratio,
+                                            options.growth_tolerance);
+      if (!at_probe.stable)
+        return InsideStep{probe, std::move(at_probe)};
+    }
+    low = after;
+    negative_low = negative_at(after);
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -106,36 +164,31 @@ FlowSweep sweep_flow(const ReducedModel& reduced, const std::vector<double>& mas
     step.modes = coriolis_modes(reduced, {flow, pressure}, modal_only);
     step.mac = sweep.steps.empty() ? std::vector<double>(step.modes.size(), 1.0)
                                    : track_modes(sweep.steps.back().modes, step.modes);
-    const Stability s = stability(reduced, flow, pressure, options);
-    step.max_growth_rate = s.max_growth_rate;
-    step.stable = s.stable;
-    if (!sweep.critical && !step.stable) {
-      CriticalFlow critical;
-      std::complex<double> worst = s.worst;
-      if (!sweep.steps.empty()) {
-        // Bisection between the last stable flow and this one.
-        double low = sweep.steps.back().mass_flow, high = flow;
-        while (std::abs(high - low) > options.bisection_tolerance * std::max(std::abs(low), std::abs(high)) &&
-               critical.bisection_steps < 200) {
-          const double middle = 0.5 * (low + high);
-          const Stability m = stability(reduced, middle, pressure, options);
-          if (m.stable) {
-            low = middle;
-          } else {
-            high = middle;
-            worst = m.worst;
-          }
-          ++critical.bisection_steps;
-        }
-        critical.mass_flow = 0.5 * (low + high);
-      } else {
-        critical.mass_flow = flow;
-      }
-      // A real eigenvalue (to round-off) has gone through zero: divergence; else flutter.
-      const bool real = std::abs(worst.imag()) <= 1e-6 * std::abs(worst);
-      critical.kind = real ? CriticalFlow::Kind::divergence : CriticalFlow::Kind::flutter;
-      critical.frequency_hz = real ? 0.0 : std::abs(worst.imag()) / (2 * M_PI);
+    Stability at_step = assess_stability(reduced, {flow, pressure}, options.modes.modal_damping_ratio,
+                                         options.growth_tolerance);
+    step.max_growth_rate = at_step.max_growth_rate;
+    step.stable = at_step.stable;
+    step.unstable = at_step.unstable;
+    step.negative_stiffness = negative_stiffness_count(reduced, {flow, pressure});
+    if (!sweep.critical && sweep.steps.empty() && !step.stable) {
+      // Unstable from the first step: no crossing was seen, the critical flow is below the range.
+      CriticalFlow critical = losing_stability(at_step);
+      critical.mass_flow = flow;
+      critical.starts_unstable = true;
       sweep.critical = critical;
+    } else if (!sweep.critical && !sweep.steps.empty()) {
+      const FlowSweepStep& previous = sweep.steps.back();
+      if (!step.stable) {
+        sweep.critical = bisect_critical_flow(reduced, previous.mass_flow, flow, at_step, pressure, options);
+      } else if (step.negative_stiffness != previous.negative_stiffness) {
+        if (std::optional<InsideStep> inside =
+                unstable_inside_step(reduced, previous.mass_flow, previous.negative_stiffness, flow,
+                                     step.negative_stiffness, pressure, options)) {
+          sweep.critical = bisect_critical_flow(reduced, previous.mass_flow, inside->mass_flow,
+                                                std::move(inside->stability), pressure, options);
+          sweep.critical->inside_step = true;
+        }
+      }
     }
     sweep.steps.push_back(std::move(step));
   }

@@ -1,0 +1,75 @@
+#include "cmfm/stability.hpp"
+
+#include <Eigen/CholmodSupport>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "cmfm/error.hpp"
+#include "cmfm/modal.hpp"
+
+namespace cmfm {
+
+Stability classify_spectrum(const Eigen::VectorXcd& eigenvalues, double growth_tolerance) {
+  if (!(growth_tolerance > 0) || !std::isfinite(growth_tolerance))
+    throw InputError("stability", "the growth tolerance must be positive", "leave it at its default");
+  if (eigenvalues.size() == 0 || !eigenvalues.allFinite())
+    throw InputError("stability", "the spectrum is empty or not finite", "check the model's matrices");
+  Stability out;
+  out.eigenvalue_count = static_cast<int>(eigenvalues.size());
+  Eigen::Index worst = 0;
+  out.max_growth_rate = eigenvalues.real().maxCoeff(&worst);
+  out.worst = eigenvalues[worst];
+  // Relative to the largest |s|: the companion form's round-off puts ~1e-15 |s|_max on the real
+  // part of an undamped eigenvalue, so an absolute zero test would call every undamped model
+  // unstable.
+  const double threshold = growth_tolerance * eigenvalues.cwiseAbs().maxCoeff();
+  for (Eigen::Index i = 0; i < eigenvalues.size(); ++i) {
+    const std::complex<double> s = eigenvalues[i];
+    // One of each conjugate pair: the member with Im s >= 0 (a real s has Im s = +-round-off).
+    const bool real = std::abs(s.imag()) <= 1e-6 * std::abs(s);
+    if (!(s.real() > threshold) || (!real && s.imag() < 0))
+      continue;
+    out.unstable.push_back({real ? std::complex<double>(s.real(), 0.0) : s,
+                            real ? UnstableEigenvalue::Kind::divergence : UnstableEigenvalue::Kind::flutter});
+  }
+  std::stable_sort(out.unstable.begin(), out.unstable.end(),
+                   [](const UnstableEigenvalue& a, const UnstableEigenvalue& b) {
+                     return a.growth_rate() > b.growth_rate();
+                   });
+  out.stable = out.unstable.empty();
+  return out;
+}
+
+Stability assess_stability(const ReducedModel& reduced, const OperatingConditions& conditions,
+                           double modal_damping_ratio, double growth_tolerance) {
+  return classify_spectrum(coriolis_eigenvalues(reduced, conditions, modal_damping_ratio), growth_tolerance);
+}
+
+int negative_stiffness_count(const ReducedModel& reduced, const OperatingConditions& conditions) {
+  const Eigen::MatrixXd stiffness = reduced.operating_stiffness(conditions.mass_flow, conditions.pressure);
+  const Eigen::MatrixXd symmetric = 0.5 * (stiffness + stiffness.transpose());
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(symmetric, Eigen::EigenvaluesOnly);
+  if (solver.info() != Eigen::Success) {
+    throw NumericalError("stability", "the eigensolver of the reduced stiffness did not converge",
+                         "check the model's matrices for non-finite values");
+  }
+  const Eigen::VectorXd& values = solver.eigenvalues();
+  const double threshold = 1e-10 * values.cwiseAbs().maxCoeff();
+  return static_cast<int>((values.array() < -threshold).count());
+}
+
+bool operating_stiffness_positive_definite(const System& system, const OperatingConditions& conditions) {
+  if (!std::isfinite(conditions.mass_flow) || !std::isfinite(conditions.pressure))
+    throw InputError("stability", "the mass flow or pressure is not finite", "give finite values");
+  const SparseMatrix stiffness = system.operating_stiffness(conditions.mass_flow, conditions.pressure);
+  const SparseMatrix stiffness_transpose = stiffness.transpose();
+  // sym(K + N) + delta M: the undamped problem's matrix (modal.hpp) shifted by the zero-eigenvalue
+  // threshold, positive definite iff every omega^2 > -delta (Sylvester).
+  const SparseMatrix shifted =
+      0.5 * (stiffness + stiffness_transpose) + default_zero_eigenvalue(system) * system.mass.free;
+  Eigen::CholmodSupernodalLLT<SparseMatrix> cholesky(shifted);
+  return cholesky.info() == Eigen::Success;
+}
+
+}  // namespace cmfm
