@@ -9,7 +9,8 @@
 //   cmfm frf MODEL --in NAME --out NAME --f A:B:N [--method reduced|full|both] [--csv FILE]
 //   cmfm percussion MODEL [--mode K] [--axis x] [--direction z]
 //
-// Exit status: 0 success, 2 bad input (with file:line:column), 1 numerical failure.
+// Exit status: 0 success, 2 bad input (with file:line:column), 1 numerical failure (with --strict,
+// also an unstable operating point), 3 an I/O failure.
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -25,6 +26,7 @@
 #include "cli_support.hpp"
 #include "cmfm/cmfm.hpp"
 #include "coriolis_commands.hpp"
+#include "stability_output.hpp"
 #include "state_space_commands.hpp"
 
 namespace {
@@ -45,6 +47,14 @@ int run_check(const Common& common) {
   const auto [file, system] = load_and_assemble(common, progress);
   progress.stage("checking for mechanisms");
   cmfm::check_mechanisms(system);
+  // The operating point's stability on the default basis of cmfm coriolis (20 undamped modes).
+  const cmfm::OperatingConditions conditions{file.operating_point.mass_flow, file.operating_point.pressure};
+  const cli::Reduced reduced = cli::reduce_model(system, conditions.pressure, cli::BasisArgs{}, 1, progress);
+  const cli::StabilityReport stability =
+      cli::assess_operating_point(system, reduced.model, conditions, 0.0,
+                                  "projected quadratic problem on " + std::to_string(reduced.modes.count()) +
+                                      " undamped modes, assembled damping");
+  cli::require_stability(common, stability);
   const cmfm::Model& model = file.model;
   Eigen::Vector3d low = model.nodes().front().position, high = low;
   for (const auto& node : model.nodes()) {
@@ -67,7 +77,9 @@ int run_check(const Common& common) {
       {"bounding_box_m", {{"min", {low.x(), low.y(), low.z()}}, {"max", {high.x(), high.y(), high.z()}}}},
       {"mass_flow_kg_s", file.operating_point.mass_flow},
       {"pressure_pa", file.operating_point.pressure},
-      {"warnings", file.warnings.size()}};
+      {"warnings", file.warnings.size()},
+      {"stable", stability.stability.stable},
+      {"stability", cli::stability_json(stability)}};
   json actuators = json::array(), sensors = json::array();
   for (const auto& a : model.actuators())
     actuators.push_back(a.name);
@@ -90,6 +102,7 @@ int run_check(const Common& common) {
               file.operating_point.pressure);
   std::printf("  actuators: %s\n", actuators.empty() ? "none" : actuators.dump().c_str());
   std::printf("  sensors:   %s\n", sensors.empty() ? "none" : sensors.dump().c_str());
+  cli::print_stability(stability);
   return 0;
 }
 
@@ -106,6 +119,13 @@ int run_modes(const Common& common, int count, std::optional<double> flow) {
   const Eigen::MatrixXd gamma = modes.shapes.transpose() * (system.mass.free * system.rigid_influence +
                                                             Eigen::MatrixXd(system.mass.casing));
   const cmfm::Matrix6 rigid = rigid_mass(system);
+  // The undamped modes leave out the Coriolis coupling: stability needs the quadratic problem,
+  // here projected on the modes just found.
+  const cli::StabilityReport stability = cli::assess_operating_point(
+      system, cmfm::reduce(system, modes.shapes), {options.mass_flow, options.pressure}, 0.0,
+      "projected quadratic problem on the " + std::to_string(modes.count()) +
+          " undamped modes listed, assembled damping");
+  cli::require_stability(common, stability);
   json list = json::array();
   for (int i = 0; i < modes.count(); ++i) {
     json effective;
@@ -123,6 +143,7 @@ int run_modes(const Common& common, int count, std::optional<double> flow) {
     list.push_back({{"index", i + 1},
                     {"frequency_hz", modes.frequency_hz(i)},
                     {"omega_squared", modes.eigenvalues[i]},
+                    {"diverged", modes.eigenvalues[i] < 0},
                     {"effective_mass", effective},
                     {"dominant_direction", best > 1e-12 ? kAxes[dominant] : "none"},
                     {"dominant_share", best}});
@@ -132,6 +153,8 @@ int run_modes(const Common& common, int count, std::optional<double> flow) {
     std::cout << json{{"model", common.model_path},
                       {"mass_flow_kg_s", options.mass_flow},
                       {"pressure_pa", options.pressure},
+                      {"stable", stability.stability.stable},
+                      {"stability", cli::stability_json(stability)},
                       {"modes", list}}
                      .dump(2)
               << "\n";
@@ -147,8 +170,10 @@ int run_modes(const Common& common, int count, std::optional<double> flow) {
                 100 * mode["dominant_share"].get<double>());
     for (const char* axis : kAxes)
       std::printf(" %10.3e", mode["effective_mass"][axis].get<double>());
-    std::printf("\n");
+    // A negative f is -sqrt(-omega^2): the mode's stiffness has gone through zero.
+    std::printf("%s\n", mode["diverged"].get<bool>() ? "  diverged (omega^2 < 0)" : "");
   }
+  cli::print_stability(stability);
   return 0;
 }
 
@@ -186,7 +211,8 @@ int main(int argc, char** argv) {
   auto add_common = [&](CLI::App* command) {
     command->add_option("MODEL", common.model_path, "model file (YAML, docs/model-format.md)")->required();
     command->add_option("--set", common.settings, "override a parameter: --set NAME=VALUE (repeatable)");
-    command->add_flag("--strict", common.strict, "treat warnings about implausible values as errors");
+    command->add_flag("--strict", common.strict,
+                      "treat warnings about implausible values, and an unstable operating point, as errors");
     command->add_flag("--json", common.json, "print one JSON document instead of a table");
   };
   CLI::App* check = app.add_subcommand("check", "validate a model and print a summary");

@@ -1,5 +1,7 @@
 #include "coriolis_commands.hpp"
 
+#include "stability_output.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -203,9 +205,18 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
   std::vector<cmfm::CoriolisMode> projected_modes, sparse_modes;
   double projection_seconds = 0, sparse_seconds = 0;
   std::optional<Reduced> reduced;
+  // Stability of the whole projected problem (all its eigenvalues, not only the listed modes),
+  // before the phase analysis: with --strict an unstable point fails as such.
+  std::optional<StabilityReport> stability;
   if (args.method != "sparse" || !args.reduced_directory.empty()) {
     const auto start = std::chrono::steady_clock::now();
     reduced = reduce_model(system, pressure, args.basis, count, progress);
+    stability = assess_operating_point(
+        system, reduced->model, {flow, pressure}, modal_damping_ratio(file, args.basis),
+        "projected quadratic problem on " + std::to_string(reduced->modes.count()) + " undamped modes + " +
+            std::to_string(reduced->correction_vectors) + " correction vectors" +
+            (args.basis.modal_damping ? ", with modal damping" : ""));
+    require_stability(common, *stability);
     cmfm::CoriolisModeOptions options;
     options.count = std::min<int>(count, static_cast<int>(2 * reduced->model.size()));
     options.modal_damping_ratio = modal_damping_ratio(file, args.basis);
@@ -250,6 +261,11 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
       undamped.pressure = pressure;
       progress.stage("solving for the target frequency");
       targets = cmfm::undamped_modes(system, undamped, progress.callback());
+      stability =
+          assess_operating_point(system, cmfm::reduce(system, targets.shapes), {flow, pressure}, 0.0,
+                                 "projected quadratic problem on the " + std::to_string(targets.count()) +
+                                     " undamped modes the sparse solve targets");
+      require_stability(common, *stability);
     }
     options.target_hz = targets.frequency_hz(std::min(index, targets.count() - 1));
     options.count = std::min<int>(count, static_cast<int>(system.size()) - 1);
@@ -272,6 +288,8 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
         pick, flow, sensors, system.mass.free, &sparse_modes);
     sparse_seconds = seconds_since(start);
   }
+  out["stable"] = stability->stability.stable;
+  out["stability"] = stability_json(*stability);
   progress.stage("done");
 
   if (projected) {
@@ -313,6 +331,7 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
     std::printf("projection on %d undamped modes + %d correction vectors (%.3f s)\n", reduced->modes.count(),
                 reduced->correction_vectors, projection_seconds);
   }
+  print_stability(*stability);
   const std::vector<cmfm::CoriolisMode>& listed = projected ? projected_modes : sparse_modes;
   std::printf("%5s %16s %14s %12s %10s\n", "mode", "f [Hz]", "growth [1/s]", "zeta", "residual");
   for (std::size_t i = 0; i < listed.size(); ++i) {
@@ -469,6 +488,8 @@ int run_sweep(const Common& common, const SweepArgs& args) {
     json entry{{"mass_flow_kg_s", step.mass_flow},
                {"stable", step.stable},
                {"max_growth_rate_1_s", step.max_growth_rate},
+               {"unstable_eigenvalues", unstable_eigenvalues_json(step.unstable)},
+               {"negative_stiffness_eigenvalues", step.negative_stiffness},
                {"modes", modes}};
     if (!by_flow)
       entry["fluid_density_kg_m3"] = densities[i];
@@ -484,23 +505,34 @@ int run_sweep(const Common& common, const SweepArgs& args) {
         {"kind", sweep.critical->kind == cmfm::CriticalFlow::Kind::divergence ? "divergence" : "flutter"},
         {"mass_flow_kg_s", sweep.critical->mass_flow},
         {"frequency_hz", sweep.critical->frequency_hz},
-        {"bisection_steps", sweep.critical->bisection_steps}};
+        {"bisection_steps", sweep.critical->bisection_steps},
+        {"starts_unstable", sweep.critical->starts_unstable},
+        {"inside_step", sweep.critical->inside_step}};
   } else if (!by_flow) {
     // A density sweep runs at one flow: report the first unstable density, without bisection.
     for (std::size_t i = 0; i < sweep.steps.size() && critical.is_null(); ++i) {
       if (!sweep.steps[i].stable)
-        critical = {{"kind", "unstable"}, {"fluid_density_kg_m3", densities[i]}};
+        critical = {{"kind", "unstable"}, {"fluid_density_kg_m3", densities[i]}, {"starts_unstable", i == 0}};
     }
   }
+  // What the grid can miss (flow_sweep.hpp): a window between two steps is found when a stiffness
+  // eigenvalue goes through zero inside the step (a divergence); flutter that starts and stops
+  // within one step is not.
+  const double spacing = values.size() > 1 ? std::abs(values[1] - values[0]) : 0.0;
+  const std::string resolution =
+      by_flow ? "every step checked on all eigenvalues of the projected problem; between steps, divergence "
+                "windows are found from the stiffness' negative eigenvalue count; a flutter window narrower "
+                "than the step (" +
+                    csv_number(spacing) + " kg/s) can be missed"
+              : "every step checked on all eigenvalues of its projected problem; nothing between steps (" +
+                    csv_number(spacing) + " kg/m^3)";
   if (!args.csv.empty())
     cmfm::write_file_atomically(args.csv, csv.str());
 
   if (common.json) {
-    std::cout << json{{"model", common.model_path},
-                      {"sweep", by_flow ? "mass_flow" : "fluid_density"},
-                      {"pressure_pa", pressure},
-                      {"steps", steps},
-                      {"critical", critical}}
+    std::cout << json{{"model", common.model_path}, {"sweep", by_flow ? "mass_flow" : "fluid_density"},
+                      {"pressure_pa", pressure},    {"steps", steps},
+                      {"critical", critical},       {"resolution", resolution}}
                      .dump(2)
               << "\n";
     return 0;
@@ -520,15 +552,29 @@ int run_sweep(const Common& common, const SweepArgs& args) {
     std::printf("\n");
   }
   if (sweep.critical) {
-    std::printf("critical: %s at %.9g kg/s%s\n",
-                sweep.critical->kind == cmfm::CriticalFlow::Kind::divergence ? "divergence" : "flutter",
-                sweep.critical->mass_flow,
-                sweep.critical->kind == cmfm::CriticalFlow::Kind::flutter
-                    ? (" (" + std::to_string(sweep.critical->frequency_hz) + " Hz)").c_str()
-                    : "");
+    const cmfm::CriticalFlow& c = *sweep.critical;
+    const char* kind = c.kind == cmfm::CriticalFlow::Kind::divergence ? "divergence" : "flutter";
+    const std::string frequency =
+        c.kind == cmfm::CriticalFlow::Kind::flutter ? " (" + csv_number(c.frequency_hz) + " Hz)" : "";
+    if (c.starts_unstable) {
+      std::printf(
+          "critical: the sweep starts unstable (%s%s at its first flow, %.9g kg/s): the loss of\n"
+          "  stability is below the swept range; start the sweep at a lower flow to locate it\n",
+          kind, frequency.c_str(), c.mass_flow);
+    } else {
+      std::printf("critical: %s at %.9g kg/s%s%s\n", kind, c.mass_flow, frequency.c_str(),
+                  c.inside_step ? " (inside a step whose ends are both stable: a window the grid steps over, "
+                                  "found where a stiffness eigenvalue goes through zero)"
+                                : "");
+    }
+  } else if (!critical.is_null()) {
+    std::printf(
+        "critical: unstable at fluid density %.9g kg/m^3%s\n", critical["fluid_density_kg_m3"].get<double>(),
+        critical["starts_unstable"].get<bool>() ? " (the first step: the sweep starts unstable)" : "");
   } else {
     std::printf("critical: none in the swept range\n");
   }
+  std::printf("resolution: %s\n", resolution.c_str());
   if (!args.csv.empty())
     std::printf("wrote %s\n", args.csv.c_str());
   return 0;

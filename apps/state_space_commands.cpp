@@ -1,5 +1,7 @@
 #include "state_space_commands.hpp"
 
+#include "stability_output.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -14,6 +16,10 @@ namespace {
 using json = nlohmann::json;
 using cli::matrix_json;
 using Complex = std::complex<double>;
+
+// The damping of cmfm::full_frequency_response, whatever --damping says (modal damping exists
+// only in a reduced model).
+constexpr const char* kFullModelDamping = "assembled (Rayleigh and dampers) only";
 
 std::vector<std::string> split(const std::string& option, const std::string& list) {
   std::vector<std::string> out;
@@ -102,6 +108,12 @@ Setup setup(const Common& common, const ReductionArgs& args, Progress& progress)
   return out;
 }
 
+// What the stability block of these commands checked: the basis and the damping.
+std::string basis_description(const Setup& s) {
+  return std::to_string(s.reduced.modes.count()) + " undamped modes + " +
+         std::to_string(s.reduced.correction_vectors) + " correction vectors, damping " + s.damping;
+}
+
 bool ends_with(const std::string& text, const std::string& suffix) {
   return text.size() >= suffix.size() &&
          text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
@@ -122,6 +134,10 @@ int run_statespace(const Common& common, const StateSpaceArgs& args) {
   s.options.coriolis_mode = args.coriolis_mode - 1;
   progress.stage("building the state space");
   const cmfm::StateSpace model = cmfm::state_space(s.file.model, s.system, s.reduced.model, s.options);
+  const StabilityReport stability =
+      assess_state_matrix(s.system, model.a, {s.options.mass_flow, s.options.pressure},
+                          "eigenvalues of the state matrix A on " + basis_description(s));
+  require_stability(common, stability);
   const Eigen::Vector3d& r = model.reference_point;
   const json document{
       {"model", common.model_path},
@@ -144,7 +160,9 @@ int run_statespace(const Common& common, const StateSpaceArgs& args) {
                            model.frequencies_hz.data() + model.frequencies_hz.size())},
       {"reference_point_m", {r.x(), r.y(), r.z()}},
       {"damping", s.damping},
-      {"static_correction", args.static_correction}};
+      {"static_correction", args.static_correction},
+      {"stable", stability.stability.stable},
+      {"stability", stability_json(stability)}};
   progress.stage("writing " + args.file);
   if (ends_with(args.file, ".json")) {
     cmfm::write_file_atomically(args.file, document.dump(2) + "\n");
@@ -171,10 +189,15 @@ int run_statespace(const Common& common, const StateSpaceArgs& args) {
   if (!args.matrices.empty())
     cmfm::export_matrix_market(s.system, args.matrices);
   progress.stage("done");
-  const json summary{{"model", common.model_path},    {"file", args.file},
-                     {"states", model.a.rows()},      {"inputs", model.input_names},
-                     {"outputs", model.output_names}, {"mass_flow_kg_s", model.mass_flow},
-                     {"damping", s.damping}};
+  const json summary{{"model", common.model_path},
+                     {"file", args.file},
+                     {"states", model.a.rows()},
+                     {"inputs", model.input_names},
+                     {"outputs", model.output_names},
+                     {"mass_flow_kg_s", model.mass_flow},
+                     {"damping", s.damping},
+                     {"stable", stability.stability.stable},
+                     {"stability", stability_json(stability)}};
   if (common.json) {
     std::cout << summary.dump(2) << "\n";
   } else {
@@ -182,6 +205,7 @@ int run_statespace(const Common& common, const StateSpaceArgs& args) {
                 common.model_path.c_str(), args.file.c_str(), static_cast<long>(model.a.rows()),
                 summary["inputs"].dump().c_str(), summary["outputs"].dump().c_str(), model.mass_flow,
                 s.damping.c_str());
+    print_stability(stability);
   }
   return 0;
 }
@@ -201,10 +225,23 @@ int run_frf(const Common& common, const FrfArgs& args) {
   s.options.outputs = {args.output};
   s.options.static_correction = args.static_correction;
   std::vector<Eigen::MatrixXcd> reduced, full;
+  // The reduced response's own A, or for the full one (assembled damping only) the projected
+  // quadratic problem with that damping: a response at an unstable point is no steady state.
+  std::optional<StabilityReport> stability;
   if (args.method != "full") {
     progress.stage("reduced frequency response");
-    reduced = cmfm::frequency_response(cmfm::state_space(s.file.model, s.system, s.reduced.model, s.options),
-                                       frequencies);
+    const cmfm::StateSpace model = cmfm::state_space(s.file.model, s.system, s.reduced.model, s.options);
+    stability = assess_state_matrix(s.system, model.a, {s.options.mass_flow, s.options.pressure},
+                                    "eigenvalues of the reduced model's A on " + basis_description(s));
+    require_stability(common, *stability);
+    reduced = cmfm::frequency_response(model, frequencies);
+  } else {
+    stability =
+        assess_operating_point(s.system, s.reduced.model, {s.options.mass_flow, s.options.pressure}, 0.0,
+                               "projected quadratic problem on " + std::to_string(s.reduced.modes.count()) +
+                                   " undamped modes + " + std::to_string(s.reduced.correction_vectors) +
+                                   " correction vectors, assembled damping only (as the full model)");
+    require_stability(common, *stability);
   }
   if (args.method != "reduced") {
     progress.stage("full frequency response");
@@ -241,20 +278,31 @@ int run_frf(const Common& common, const FrfArgs& args) {
   if (!args.csv.empty())
     cmfm::write_file_atomically(args.csv, csv.str());
   if (common.json) {
+    // Each response labelled with its own damping: the full model has only the assembled one.
+    json damping;
+    if (!reduced.empty())
+      damping["reduced"] = s.damping;
+    if (!full.empty())
+      damping["full"] = kFullModelDamping;
     std::cout << json{{"model", common.model_path},
                       {"input", args.input},
                       {"output", args.output},
                       {"mass_flow_kg_s", s.options.mass_flow},
-                      {"damping", s.damping},
+                      {"damping", damping},
                       {"static_correction", args.static_correction},
+                      {"stable", stability->stability.stable},
+                      {"stability", stability_json(*stability)},
                       {"points", points}}
                      .dump(2)
               << "\n";
     return 0;
   }
-  std::printf("%s: %s -> %s at mass flow %.6g kg/s, damping %s%s\n", common.model_path.c_str(),
-              args.input.c_str(), args.output.c_str(), s.options.mass_flow, s.damping.c_str(),
-              args.method == "reduced" ? "" : " (full model: assembled damping only)");
+  std::printf("%s: %s -> %s at mass flow %.6g kg/s, damping %s\n", common.model_path.c_str(),
+              args.input.c_str(), args.output.c_str(), s.options.mass_flow,
+              args.method == "full"      ? kFullModelDamping
+              : args.method == "reduced" ? s.damping.c_str()
+                                         : (s.damping + " (full model: " + kFullModelDamping + ")").c_str());
+  print_stability(*stability);
   std::printf("%14s %16s %12s %16s %12s\n", "f [Hz]", "|G| reduced", "phase [deg]", "|G| full",
               "phase [deg]");
   for (std::size_t k = 0; k < frequencies.size(); ++k) {
@@ -296,6 +344,12 @@ int run_percussion(const Common& common, const PercussionArgs& args) {
     throw cmfm::InputError("--mode " + std::to_string(args.mode), "is not one of the computed modes",
                            "give a mode from 1 to --modes");
   }
+  const StabilityReport stability =
+      assess_operating_point(s.system, s.reduced.model, {s.options.mass_flow, s.options.pressure},
+                             s.options.modal_damping_ratio.value_or(0.0),
+                             "projected quadratic problem on " + basis_description(s) +
+                                 (s.options.modal_damping_ratio ? " added to the assembled damping" : ""));
+  require_stability(common, stability);
   const double height = cmfm::percussion_height(s.reduced.model, mode, axis, direction);
   const Eigen::Vector3d point = s.file.model.casing_reference() + height * direction;
   progress.stage("done");
@@ -306,7 +360,10 @@ int run_percussion(const Common& common, const PercussionArgs& args) {
                  {"direction", {direction.x(), direction.y(), direction.z()}},
                  {"height_m", height},
                  {"percussion_point_m", {point.x(), point.y(), point.z()}},
-                 {"F_dis_row", matrix_json(s.reduced.model.casing_inertia.row(mode))[0]}};
+                 {"F_dis_row", matrix_json(s.reduced.model.casing_inertia.row(mode))[0]},
+                 {"mass_flow_kg_s", s.options.mass_flow},
+                 {"stable", stability.stability.stable},
+                 {"stability", stability_json(stability)}};
   if (common.json) {
     std::cout << out.dump(2) << "\n";
     return 0;
@@ -316,6 +373,7 @@ int run_percussion(const Common& common, const PercussionArgs& args) {
       "  the point %.6g m along (%.3g, %.3g, %.3g) from the casing reference: (%.6g, %.6g, %.6g) m\n",
       common.model_path.c_str(), args.mode, s.reduced.modes.frequency_hz(mode), args.axis.c_str(), height,
       direction.x(), direction.y(), direction.z(), point.x(), point.y(), point.z());
+  print_stability(stability);
   return 0;
 }
 
