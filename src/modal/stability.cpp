@@ -68,7 +68,9 @@ bool operating_stiffness_positive_definite(const System& system, const Operating
   // threshold, positive definite iff every omega^2 > -delta (Sylvester).
   const SparseMatrix shifted =
       0.5 * (stiffness + stiffness_transpose) + default_zero_eigenvalue(system) * system.mass.free;
-  Eigen::CholmodSupernodalLLT<SparseMatrix> cholesky(shifted);
+  Eigen::CholmodSupernodalLLT<SparseMatrix> cholesky;
+  cholesky.cholmod().print = 0;  // not positive definite is an answer here, not a message on stdout
+  cholesky.compute(shifted);
   return cholesky.info() == Eigen::Success;
 }
 
