@@ -168,22 +168,24 @@ int run_statespace(const Common& common, const StateSpaceArgs& args) {
     cmfm::write_file_atomically(args.file, document.dump(2) + "\n");
   } else {
     const double density = s.file.model.fluids().empty() ? 0.0 : s.file.model.fluids().front().density;
-    std::vector<cmfm::MatVariable> variables{{"A", model.a},
-                                             {"B", model.b},
-                                             {"C", model.c},
-                                             {"D", model.d},
-                                             {"state_names", model.state_names},
-                                             {"input_names", model.input_names},
-                                             {"input_units", model.input_units},
-                                             {"output_names", model.output_names},
-                                             {"output_units", model.output_units},
-                                             {"mass_flow", Eigen::MatrixXd::Constant(1, 1, model.mass_flow)},
-                                             {"pressure", Eigen::MatrixXd::Constant(1, 1, model.pressure)},
-                                             {"fluid_density", Eigen::MatrixXd::Constant(1, 1, density)},
-                                             {"modal_frequencies_hz", Eigen::MatrixXd(model.frequencies_hz)},
-                                             {"reference_point", Eigen::MatrixXd(r)},
-                                             {"damping", s.damping},
-                                             {"model", common.model_path}};
+    std::vector<cmfm::MatVariable> variables{
+        {"A", model.a},
+        {"B", model.b},
+        {"C", model.c},
+        {"D", model.d},
+        {"state_names", model.state_names},
+        {"input_names", model.input_names},
+        {"input_units", model.input_units},
+        {"output_names", model.output_names},
+        {"output_units", model.output_units},
+        {"mass_flow", Eigen::MatrixXd::Constant(1, 1, model.mass_flow)},
+        {"pressure", Eigen::MatrixXd::Constant(1, 1, model.pressure)},
+        {"fluid_density", Eigen::MatrixXd::Constant(1, 1, density)},
+        {"modal_frequencies_hz", Eigen::MatrixXd(model.frequencies_hz)},
+        {"reference_point", Eigen::MatrixXd(r)},
+        {"damping", s.damping},
+        {"stable", Eigen::MatrixXd::Constant(1, 1, stability.stability.stable)},
+        {"model", common.model_path}};
     cmfm::write_mat_file(args.file, variables);
   }
   if (!args.matrices.empty())

@@ -337,3 +337,12 @@ def test_frf_labels_each_response_with_its_own_damping(cmfm, models, tmp_path):
 def test_stable_example_is_stable(cmfm):
     doc = run_json(cmfm, "modes", EXAMPLE)
     assert doc["stable"] is True and doc["stability"]["stiffness_positive_definite"] is True
+
+
+def test_statespace_mat_file_carries_the_verdict(cmfm, models, tmp_path):
+    from scipy import io
+    for u, expected in ((3.0, 1.0), (7.0, 0.0)):
+        path = tmp_path / f"u{u:g}.mat"
+        status, out, err = run(cmfm, "statespace", models[u], "--inputs", "a0.y", "--outputs", "s1", "-o", path)
+        assert status == 0, err
+        assert io.loadmat(path)["stable"][0, 0] == expected
