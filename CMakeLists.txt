@@ -103,6 +103,7 @@ add_library(cmfm
   src/modal/phase_difference.cpp
   src/modal/flow_sweep.cpp
   src/modal/state_space.cpp
+  src/io/atomic_write.cpp
   src/io/mat_file.cpp
   src/io/matrix_market.cpp
   src/io/tube_path.cpp

@@ -9,7 +9,9 @@
 //   cmfm frf MODEL --in NAME --out NAME --f A:B:N [--method reduced|full|both] [--csv FILE]
 //   cmfm percussion MODEL [--mode K] [--axis x] [--direction z]
 //
-// Exit status: 0 success, 2 bad input (with file:line:column), 1 numerical failure.
+// Exit status: 0 success, 2 bad input (with file:line:column, or naming the option), 1 numerical
+// failure (or an exception that is not cmfm's, such as out of memory), 3 an I/O failure (a full
+// disk, a missing permission, a failed rename).
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -25,6 +27,7 @@
 #include "cli_support.hpp"
 #include "cmfm/cmfm.hpp"
 #include "coriolis_commands.hpp"
+#include "output.hpp"
 #include "state_space_commands.hpp"
 
 namespace {
@@ -77,7 +80,7 @@ int run_check(const Common& common) {
   out["sensors"] = sensors;
   progress.stage("done");
   if (common.json) {
-    std::cout << out.dump(2) << "\n";
+    std::cout << cli::json_text(out) << "\n";
     return 0;
   }
   std::printf("%s: valid\n", common.model_path.c_str());
@@ -88,8 +91,8 @@ int run_check(const Common& common) {
               high.x(), high.y(), high.z());
   std::printf("  operating point: mass flow %.6g kg/s, pressure %.6g Pa\n", file.operating_point.mass_flow,
               file.operating_point.pressure);
-  std::printf("  actuators: %s\n", actuators.empty() ? "none" : actuators.dump().c_str());
-  std::printf("  sensors:   %s\n", sensors.empty() ? "none" : sensors.dump().c_str());
+  std::printf("  actuators: %s\n", actuators.empty() ? "none" : cli::json_text(actuators, -1).c_str());
+  std::printf("  sensors:   %s\n", sensors.empty() ? "none" : cli::json_text(sensors, -1).c_str());
   return 0;
 }
 
@@ -129,11 +132,10 @@ int run_modes(const Common& common, int count, std::optional<double> flow) {
   }
   progress.stage("done");
   if (common.json) {
-    std::cout << json{{"model", common.model_path},
-                      {"mass_flow_kg_s", options.mass_flow},
-                      {"pressure_pa", options.pressure},
-                      {"modes", list}}
-                     .dump(2)
+    std::cout << cli::json_text(json{{"model", common.model_path},
+                                     {"mass_flow_kg_s", options.mass_flow},
+                                     {"pressure_pa", options.pressure},
+                                     {"modes", list}})
               << "\n";
     return 0;
   }
@@ -156,30 +158,30 @@ int run_export(const Common& common, const std::string& directory, const std::st
   if (format != "mtx")
     throw cmfm::InputError("--format " + format, "is not a supported matrix format",
                            "use --format mtx (MatrixMarket)");
+  cmfm::check_output_directory(directory, "--matrices " + directory);
   Progress progress;
   const auto [file, system] = load_and_assemble(common, progress);
   progress.stage("writing " + directory);
   cmfm::export_matrix_market(system, directory);
   progress.stage("done");
-  const json files = {"M.mtx",   "D.mtx",   "K.mtx",     "C1.mtx",    "N2.mtx",    "Np.mtx", "M12.mtx",
-                      "D12.mtx", "K12.mtx", "C1_12.mtx", "N2_12.mtx", "Np_12.mtx", "R.mtx",  "dofs.csv"};
+  const json matrices = {"M.mtx",   "D.mtx",   "K.mtx",     "C1.mtx",    "N2.mtx",    "Np.mtx", "M12.mtx",
+                         "D12.mtx", "K12.mtx", "C1_12.mtx", "N2_12.mtx", "Np_12.mtx", "R.mtx",  "dofs.csv"};
   if (common.json) {
-    std::cout << json{{"model", common.model_path},
-                      {"directory", directory},
-                      {"dofs", system.size()},
-                      {"files", files}}
-                     .dump(2)
+    json files = matrices;
+    files.push_back(cmfm::kManifestName);
+    std::cout << cli::json_text(json{{"model", common.model_path},
+                                     {"directory", directory},
+                                     {"dofs", system.size()},
+                                     {"files", files}})
               << "\n";
   } else {
-    std::printf("%s: wrote %zu files (%zu DOFs) to %s\n", common.model_path.c_str(), files.size(),
-                system.size(), directory.c_str());
+    std::printf("%s: wrote %zu files (%zu DOFs) and their list %s to %s\n", common.model_path.c_str(),
+                matrices.size(), system.size(), cmfm::kManifestName, directory.c_str());
   }
   return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run_program(int argc, char** argv) {
   CLI::App app{"cmfm: finite-element models of Coriolis mass-flow meters"};
   app.require_subcommand(1);
   Common common;
@@ -200,7 +202,10 @@ int main(int argc, char** argv) {
   CLI::App* export_command = app.add_subcommand("export", "write M, D, K, C1, N2, Np and the DOF map");
   add_common(export_command);
   std::string directory, format = "mtx";
-  export_command->add_option("--matrices", directory, "output directory")->required();
+  export_command
+      ->add_option("--matrices", directory,
+                   "output directory, replaced as one set (new, empty or an earlier cmfm export)")
+      ->required();
   export_command->add_option("--format", format, "matrix format (mtx)");
 
   auto add_basis = [](CLI::App* command, cli::BasisArgs& basis) {
@@ -225,7 +230,7 @@ int main(int argc, char** argv) {
                        "projection (fast), sparse (full problem) or both (the check)");
   coriolis->add_option(
       "--reduced", coriolis_args.reduced_directory,
-      "write K_red, D_red, C_red, N2_red, Np_red, F_dis (MatrixMarket and reduced.json) to DIR");
+      "write K_red, D_red, C_red, N2_red, Np_red, F_dis (MatrixMarket and reduced.json) to DIR, one set");
   add_basis(coriolis, coriolis_args.basis);
   CLI::App* sweep =
       app.add_subcommand("sweep", "modes against mass flow or fluid density; divergence and flutter");
@@ -238,7 +243,8 @@ int main(int argc, char** argv) {
   sweep->add_option("--mode", sweep_args.mode,
                     "with --sensors: follow this mode's phase difference and time lag");
   sweep->add_option("--sensors", sweep_args.sensors, "two sensors or outputs, e.g. s1,s2");
-  sweep->add_option("--csv", sweep_args.csv, "write every mode of every step as CSV (a Campbell diagram)");
+  sweep->add_option("--csv", sweep_args.csv,
+                    "write every mode of every step as CSV (a Campbell diagram); - for standard output");
   add_basis(sweep, sweep_args.basis);
 
   auto add_reduction = [](CLI::App* command, cli::ReductionArgs& reduction) {
@@ -264,10 +270,12 @@ int main(int argc, char** argv) {
                        "add the residual flexibility so that the static gain is the full model's");
   statespace->add_option("--coriolis-mode", statespace_args.coriolis_mode,
                          "basis mode of the 'coriolis' input (1-based)");
-  statespace->add_option("-o,--output", statespace_args.file, "the file to write: .mat (MATLAB v5) or .json")
+  statespace
+      ->add_option("-o,--output", statespace_args.file,
+                   "the file to write: .mat (MATLAB v5) or .json; - for JSON on standard output")
       ->required();
   statespace->add_option("--matrices", statespace_args.matrices,
-                         "also write the full matrices (MatrixMarket) to DIR");
+                         "also write the full matrices (MatrixMarket) to DIR, one set");
   CLI::App* frf = app.add_subcommand("frf", "frequency response from the reduced and/or the full model");
   add_common(frf);
   cli::FrfArgs frf_args;
@@ -277,7 +285,7 @@ int main(int argc, char** argv) {
   frf->add_option("--f", frf_args.frequencies, "frequencies START:STOP:COUNT [Hz]")->required();
   frf->add_option("--method", frf_args.method, "reduced, full or both");
   frf->add_flag("--static-correction", frf_args.static_correction, "static correction of the reduced model");
-  frf->add_option("--csv", frf_args.csv, "write the response as CSV");
+  frf->add_option("--csv", frf_args.csv, "write the response as CSV; - for standard output");
   CLI::App* percussion =
       app.add_subcommand("percussion", "the reference point where a casing rotation stops exciting a mode");
   add_common(percussion);
@@ -296,21 +304,16 @@ int main(int argc, char** argv) {
     return status == 0 ? 0 : kExitBadInput;
   }
   try {
-    if (*check)
-      return run_check(common);
-    if (*modes)
-      return run_modes(common, count, flow);
-    if (*coriolis)
-      return cli::run_coriolis(common, coriolis_args);
-    if (*sweep)
-      return cli::run_sweep(common, sweep_args);
-    if (*statespace)
-      return cli::run_statespace(common, statespace_args);
-    if (*frf)
-      return cli::run_frf(common, frf_args);
-    if (*percussion)
-      return cli::run_percussion(common, percussion_args);
-    return run_export(common, directory, format);
+    const int status = *check        ? run_check(common)
+                       : *modes      ? run_modes(common, count, flow)
+                       : *coriolis   ? cli::run_coriolis(common, coriolis_args)
+                       : *sweep      ? cli::run_sweep(common, sweep_args)
+                       : *statespace ? cli::run_statespace(common, statespace_args)
+                       : *frf        ? cli::run_frf(common, frf_args)
+                       : *percussion ? cli::run_percussion(common, percussion_args)
+                                     : run_export(common, directory, format);
+    cli::finish_standard_output();
+    return status;
   } catch (const cmfm::MechanismError& error) {
     // A mechanism is bad input: point at the first node that moves.
     std::string where = common.model_path;
@@ -329,6 +332,8 @@ int main(int argc, char** argv) {
                  error.fix().c_str());
     return kExitBadInput;
   } catch (const cmfm::InputError& error) {
+    if (cli::print_command_line_error(error))
+      return kExitBadInput;
     // Library errors name an entity ("node 'n3'"): point at the node's definition when known.
     const std::string& entity = error.where();
     std::string where = common.model_path + ":1:1";
@@ -343,14 +348,22 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: error: %s%s. %s\n", where.c_str(),
                  entity.empty() ? "" : (entity + ": ").c_str(), error.problem().c_str(), error.fix().c_str());
     return kExitBadInput;
+  } catch (const cmfm::IoError& error) {
+    return cli::report_io_error(error);
   } catch (const cmfm::Error& error) {
     std::fprintf(stderr, "%s: numerical failure: %s\n", common.model_path.c_str(), error.what());
     return kExitNumerical;
-  } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "%s: numerical failure: out of memory\n", common.model_path.c_str());
-    return kExitNumerical;
-  } catch (const std::exception& error) {
-    std::fprintf(stderr, "%s: internal error: %s\n", common.model_path.c_str(), error.what());
-    return kExitNumerical;
+  }
+}
+
+}  // namespace
+
+// Everything is caught here: an exception that is not cmfm's (out of memory, a library's) is a
+// message and exit status 1, never an abort.
+int main(int argc, char** argv) {
+  try {
+    return run_program(argc, argv);
+  } catch (...) {
+    return cli::report_unexpected_exception("cmfm");
   }
 }

@@ -5,8 +5,15 @@
 // Prints a table (or JSON with --json) of each strategy's stability, loop margins, attenuation at the
 // actuation frequency and in the region of interest, the RMS phase / flow error and the sensor-noise
 // budget, with the thesis' printed values beside the computed ones. --csv writes one CSV per curve;
-// --plot writes the CSVs and PNG / SVG plots (scripts/plot_curves.py, matplotlib).
-// Exit status: 0 done, 2 bad input (file:line:column), 1 numerical failure.
+// --plot writes the CSVs and PNG / SVG plots (scripts/plot_curves.py, matplotlib). Each folder is
+// written as one set (cmfm/atomic_file.hpp): swapped in whole, never mixed with an earlier run.
+// Exit status: 0 done, 2 bad input (file:line:column, or naming the option), 1 numerical failure
+// (or a failed plot, or an exception that is not cmfm's), 3 an I/O failure (a full disk, a missing
+// permission, a failed rename).
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -14,6 +21,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -23,6 +31,9 @@
 #include "cmfm/error.hpp"
 #include "cmfm/evaluation_file.hpp"
 #include "cmfm/model_file.hpp"
+#include "output.hpp"
+
+extern char** environ;
 
 namespace {
 
@@ -153,63 +164,107 @@ std::string plot_script() {
                          "set CMFM_PLOT_SCRIPT to its path (scripts/plot_curves.py in the sources)");
 }
 
+// The Python that runs the plotting script: $CMFM_PYTHON, else the one found at configure time (the
+// project's .venv/, which has matplotlib) while it is an executable file, else python3 from PATH.
+std::string plot_interpreter() {
+  if (const char* given = std::getenv("CMFM_PYTHON"); given && *given)
+    return given;
+  if (::access(CMFM_PYTHON_EXECUTABLE, X_OK) == 0)
+    return CMFM_PYTHON_EXECUTABLE;
+  return "python3";
+}
+
+// Runs the plotting script on `spec_path` with an argument vector, no shell: a folder name holding
+// $(...), quotes, spaces or a leading '-' is passed as it is (the paths are absolute, so none
+// starts with '-'). The script's standard output goes to standard error, which keeps standard
+// output for the report (--json).
+void run_plot_script(const std::string& spec_path, const std::string& where) {
+  const std::string python = plot_interpreter();
+  const std::string script = std::filesystem::absolute(plot_script()).string();
+  std::vector<std::string> arguments{python, script, spec_path};
+  std::vector<char*> argv;
+  for (std::string& argument : arguments)
+    argv.push_back(argument.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, STDERR_FILENO, STDOUT_FILENO);
+  std::fflush(nullptr);
+  pid_t child = 0;
+  const int error = posix_spawnp(&child, python.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  const std::string fix =
+      "see its message above; it needs " + python + " with matplotlib (set CMFM_PYTHON to the Python to use)";
+  if (error != 0) {
+    throw cmfm::NumericalError(
+        where, "the plotting script could not be started: " + python + ": " + std::strerror(error), fix);
+  }
+  int status = 0;
+  while (::waitpid(child, &status, 0) < 0) {
+    if (errno != EINTR)
+      throw cmfm::NumericalError(where, std::string("the plotting script was lost: ") + std::strerror(errno),
+                                 fix);
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    throw cmfm::NumericalError(where,
+                               "the plotting script failed (" +
+                                   (WIFEXITED(status) ? "exit status " + std::to_string(WEXITSTATUS(status))
+                                                      : "signal " + std::to_string(WTERMSIG(status))) +
+                                   ")",
+                               fix);
+  }
+}
+
 struct Outputs {
   std::string csv_dir, plot_dir;
   bool json = false;
 };
 
+// Writes the curves (and with `plot` the figure spec and its PNG / SVG) as one set into `dir`.
 void write_curves(const cmfm::EvaluationFile& file, const cmfm::control::EvaluationResult& result,
                   const std::string& dir, bool plot) {
-  const auto& spec = file.spec;
-  std::error_code failed;
-  std::filesystem::create_directories(dir, failed);
-  if (failed)
-    throw cmfm::InputError(dir, "cannot create the folder: " + failed.message(),
-                           "check the path and the permissions");
-  json curves = json::array();
-  for (const auto& strategy : result.strategies) {
-    if (strategy.transmissibility.size() == 0)
-      continue;  // unstable: no curve
-    const std::string name = "transmissibility_" + slug(strategy.name) + ".csv";
-    cmfm::write_file_atomically(dir + "/" + name,
-                                csv_curve(strategy.frequencies_hz, strategy.transmissibility));
-    curves.push_back({{"label", strategy.name}, {"csv", name}, {"y", "magnitude_db"}});
-    if (!strategy.largest_singular_value.empty()) {
+  cmfm::write_directory_atomically(dir, [&](const std::string& folder) {
+    const auto& spec = file.spec;
+    json curves = json::array();
+    for (const auto& strategy : result.strategies) {
+      if (strategy.transmissibility.size() == 0)
+        continue;  // unstable: no curve
+      const std::string name = "transmissibility_" + slug(strategy.name) + ".csv";
+      cmfm::write_file_atomically(folder + "/" + name,
+                                  csv_curve(strategy.frequencies_hz, strategy.transmissibility));
+      curves.push_back({{"label", strategy.name}, {"csv", name}, {"y", "magnitude_db"}});
+      if (!strategy.largest_singular_value.empty()) {
+        std::ostringstream out;
+        out.precision(10);
+        out << "frequency_hz,largest_singular_value,largest_singular_value_db\n";
+        for (std::size_t k = 0; k < strategy.frequencies_hz.size(); ++k)
+          out << strategy.frequencies_hz[k] << ',' << strategy.largest_singular_value[k] << ','
+              << 20 * std::log10(strategy.largest_singular_value[k]) << '\n';
+        cmfm::write_file_atomically(folder + "/singular_value_" + slug(strategy.name) + ".csv", out.str());
+      }
+    }
+    if (!result.spectrum_psd.empty()) {
       std::ostringstream out;
       out.precision(10);
-      out << "frequency_hz,largest_singular_value,largest_singular_value_db\n";
-      for (std::size_t k = 0; k < strategy.frequencies_hz.size(); ++k)
-        out << strategy.frequencies_hz[k] << ',' << strategy.largest_singular_value[k] << ','
-            << 20 * std::log10(strategy.largest_singular_value[k]) << '\n';
-      cmfm::write_file_atomically(dir + "/singular_value_" + slug(strategy.name) + ".csv", out.str());
+      out << "frequency_hz,psd\n";
+      for (std::size_t k = 0; k < result.frequencies_hz.size(); ++k)
+        out << result.frequencies_hz[k] << ',' << result.spectrum_psd[k] << '\n';
+      cmfm::write_file_atomically(folder + "/spectrum.csv", out.str());
     }
-  }
-  if (!result.spectrum_psd.empty()) {
-    std::ostringstream out;
-    out.precision(10);
-    out << "frequency_hz,psd\n";
-    for (std::size_t k = 0; k < result.frequencies_hz.size(); ++k)
-      out << result.frequencies_hz[k] << ',' << result.spectrum_psd[k] << '\n';
-    cmfm::write_file_atomically(dir + "/spectrum.csv", out.str());
-  }
-  if (!plot)
-    return;
-  const json figure{
-      {"title",
-       spec.title.empty() ? "Transmissibility from " + spec.input + " to " + spec.output : spec.title},
-      {"xlabel", "Frequency (Hz)"},
-      {"ylabel", "Magnitude (dB), " + spec.output + " / " + spec.input},
-      {"roi_hz", {spec.roi_low_hz, spec.roi_high_hz}},
-      {"output", "transmissibility"},
-      {"curves", curves}};
-  const std::string spec_path = dir + "/transmissibility.plot.json";
-  cmfm::write_file_atomically(spec_path, figure.dump(2) + "\n");
-  const std::string command = "python3 \"" + plot_script() + "\" \"" + spec_path + "\"";
-  const int status = std::system(command.c_str());
-  if (status != 0)
-    throw cmfm::NumericalError("--plot " + dir,
-                               "the plotting script failed (status " + std::to_string(status) + ")",
-                               "see its message above; it needs python3 with matplotlib");
+    if (!plot)
+      return;
+    const json figure{
+        {"title",
+         spec.title.empty() ? "Transmissibility from " + spec.input + " to " + spec.output : spec.title},
+        {"xlabel", "Frequency (Hz)"},
+        {"ylabel", "Magnitude (dB), " + spec.output + " / " + spec.input},
+        {"roi_hz", {spec.roi_low_hz, spec.roi_high_hz}},
+        {"output", "transmissibility"},
+        {"curves", curves}};
+    const std::string spec_path = folder + "/transmissibility.plot.json";
+    cmfm::write_file_atomically(spec_path, cli::json_text(figure) + "\n");
+    run_plot_script(spec_path, "--plot " + dir);
+  });
 }
 
 json report_json(const cmfm::EvaluationFile& file, const cmfm::control::EvaluationResult& result) {
@@ -336,16 +391,18 @@ void print_table(const cmfm::EvaluationFile& file, const json& report) {
   }
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run_program(int argc, char** argv) {
   CLI::App app{"cmfm-control: vibration-isolation strategies on a plant (docs/control-format.md)"};
   std::string path;
   Outputs outputs;
   app.add_option("evaluation", path, "the evaluation file (YAML)")->required();
   app.add_flag("--json", outputs.json, "print the report as JSON");
-  app.add_option("--csv", outputs.csv_dir, "write one CSV per curve into this folder");
-  app.add_option("--plot", outputs.plot_dir, "write the CSVs and PNG / SVG plots into this folder");
+  app.add_option(
+      "--csv", outputs.csv_dir,
+      "write one CSV per curve into this folder, replaced as one set (new, empty or an earlier set)");
+  app.add_option(
+      "--plot", outputs.plot_dir,
+      "write the CSVs and PNG / SVG plots into this folder, one set as --csv (Python: $CMFM_PYTHON)");
   std::vector<std::string> settings;
   app.add_option("--set", settings, "override a parameter of the file: --set name=value (repeatable)");
   try {
@@ -366,6 +423,10 @@ int main(int argc, char** argv) {
         throw cmfm::InputError("--set " + setting, "is not name=number", "write e.g. --set w_ind_hz=148.5");
       overrides[setting.substr(0, equals)] = value;
     }
+    if (!outputs.csv_dir.empty())
+      cmfm::check_output_directory(outputs.csv_dir, "--csv " + outputs.csv_dir);
+    if (!outputs.plot_dir.empty())
+      cmfm::check_output_directory(outputs.plot_dir, "--plot " + outputs.plot_dir);
     const cmfm::EvaluationFile file = cmfm::load_evaluation_file(path, overrides);
     const cmfm::control::EvaluationResult result = cmfm::control::evaluate(file.spec);
     const json report = report_json(file, result);
@@ -375,23 +436,40 @@ int main(int argc, char** argv) {
     if (!outputs.plot_dir.empty())
       write_curves(file, result, outputs.plot_dir, true);
     if (outputs.json)
-      std::cout << report.dump(2) << "\n";
+      std::cout << cli::json_text(report) << "\n";
     else
       print_table(file, report);
+    cli::finish_standard_output();
     return 0;
   } catch (const cmfm::ModelFileError& error) {
     std::fprintf(stderr, "%s: error: %s. %s\n", error.where().c_str(), error.problem().c_str(),
                  error.fix().c_str());
     return kExitBadInput;
   } catch (const cmfm::InputError& error) {
+    if (cli::print_command_line_error(error))
+      return kExitBadInput;
     // A library error names the strategy or signal: say which file it came from.
     std::fprintf(stderr, "%s: error: %s%s. %s\n", path.c_str(),
                  error.where().empty() ? "" : (error.where() + ": ").c_str(), error.problem().c_str(),
                  error.fix().c_str());
     return kExitBadInput;
+  } catch (const cmfm::IoError& error) {
+    return cli::report_io_error(error);
   } catch (const cmfm::Error& error) {
     std::fprintf(stderr, "%s: error: %s. %s\n", error.where().c_str(), error.problem().c_str(),
                  error.fix().c_str());
     return kExitNumerical;
+  }
+}
+
+}  // namespace
+
+// Everything is caught here: an exception that is not cmfm's (out of memory, a JSON or YAML
+// library's) is a message and exit status 1, never an abort.
+int main(int argc, char** argv) {
+  try {
+    return run_program(argc, argv);
+  } catch (...) {
+    return cli::report_unexpected_exception("cmfm-control");
   }
 }

@@ -7,6 +7,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "output.hpp"
+
 namespace cli {
 
 namespace {
@@ -126,7 +128,6 @@ json modes_json(const std::vector<cmfm::CoriolisMode>& modes) {
 }
 
 void write_reduced(const Reduced& reduced, const cmfm::ModelFile& file, const std::string& directory) {
-  cmfm::export_reduced_model(reduced.model, directory);
   json frequencies = json::array();
   for (int i = 0; i < reduced.modes.count(); ++i)
     frequencies.push_back(reduced.modes.frequency_hz(i));
@@ -147,7 +148,11 @@ void write_reduced(const Reduced& reduced, const cmfm::ModelFile& file, const st
       {"Np_red", matrix_json(reduced.model.pressure_stiffness)},
       {"F_dis", matrix_json(reduced.model.casing_inertia)},
       {"F_dis_C1", matrix_json(reduced.model.casing_coriolis)}};
-  cmfm::write_file_atomically(directory + "/reduced.json", document.dump(2) + "\n");
+  // The matrices and reduced.json are one set: swapped in together or not at all.
+  cmfm::write_directory_atomically(directory, [&](const std::string& temporary) {
+    cmfm::write_reduced_model_files(reduced.model, temporary);
+    cmfm::write_file_atomically(temporary + "/reduced.json", json_text(document) + "\n");
+  });
 }
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
@@ -182,6 +187,8 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
   }
   if (args.mode < 1 || args.count < 1)
     throw cmfm::InputError("--mode / --count", "must be at least 1", "count modes from 1");
+  if (!args.reduced_directory.empty())
+    cmfm::check_output_directory(args.reduced_directory, "--reduced " + args.reduced_directory);
   Progress progress;
   // Named members, not a structured binding: a lambda below captures the system (C++17 lambdas
   // cannot capture structured bindings).
@@ -304,7 +311,7 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
   }
 
   if (common.json) {
-    std::cout << out.dump(2) << "\n";
+    std::cout << json_text(out) << "\n";
     return 0;
   }
   std::printf("%s: Coriolis modes at mass flow %.6g kg/s, pressure %.6g Pa\n", common.model_path.c_str(),
@@ -349,7 +356,7 @@ std::string csv_number(double value) {
 
 int run_sweep(const Common& common, const SweepArgs& args) {
   if (args.flow_range.empty() == args.density_range.empty()) {
-    throw cmfm::InputError("sweep", "needs exactly one of --flow and --density",
+    throw cmfm::InputError("--flow / --density", "sweep needs exactly one of --flow and --density",
                            "write --flow 0:0.01:21 or --density 1.2:998:5");
   }
   if (args.count < 1)
@@ -358,6 +365,8 @@ int run_sweep(const Common& common, const SweepArgs& args) {
     throw cmfm::InputError("--mode / --sensors", "go together",
                            "give both to follow a phase difference through the sweep");
   }
+  if (!args.csv.empty())
+    check_output("--csv", args.csv, common.json);
   const bool by_flow = !args.flow_range.empty();
   const std::vector<double> values =
       by_flow ? parse_range("--flow", args.flow_range) : parse_range("--density", args.density_range);
@@ -493,15 +502,16 @@ int run_sweep(const Common& common, const SweepArgs& args) {
     }
   }
   if (!args.csv.empty())
-    cmfm::write_file_atomically(args.csv, csv.str());
+    write_output(args.csv, csv.str());
+  if (is_standard_output(args.csv))
+    return 0;  // the CSV is the output
 
   if (common.json) {
-    std::cout << json{{"model", common.model_path},
-                      {"sweep", by_flow ? "mass_flow" : "fluid_density"},
-                      {"pressure_pa", pressure},
-                      {"steps", steps},
-                      {"critical", critical}}
-                     .dump(2)
+    std::cout << json_text(json{{"model", common.model_path},
+                                {"sweep", by_flow ? "mass_flow" : "fluid_density"},
+                                {"pressure_pa", pressure},
+                                {"steps", steps},
+                                {"critical", critical}})
               << "\n";
     return 0;
   }

@@ -7,6 +7,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "output.hpp"
+
 namespace cli {
 
 namespace {
@@ -110,10 +112,14 @@ bool ends_with(const std::string& text, const std::string& suffix) {
 }  // namespace
 
 int run_statespace(const Common& common, const StateSpaceArgs& args) {
-  if (!ends_with(args.file, ".mat") && !ends_with(args.file, ".json")) {
+  // "-o -": the JSON document on standard output, in place of the summary.
+  if (!is_standard_output(args.file) && !ends_with(args.file, ".mat") && !ends_with(args.file, ".json")) {
     throw cmfm::InputError("-o " + args.file, "is neither a .mat nor a .json file",
-                           "write -o model.mat or -o model.json");
+                           "write -o model.mat or -o model.json (or -o - for JSON on standard output)");
   }
+  check_output("-o", args.file);
+  if (!args.matrices.empty())
+    cmfm::check_output_directory(args.matrices, "--matrices " + args.matrices);
   Progress progress;
   Setup s = setup(common, args.reduction, progress);
   s.options.inputs = split("--inputs", args.inputs);
@@ -146,8 +152,8 @@ int run_statespace(const Common& common, const StateSpaceArgs& args) {
       {"damping", s.damping},
       {"static_correction", args.static_correction}};
   progress.stage("writing " + args.file);
-  if (ends_with(args.file, ".json")) {
-    cmfm::write_file_atomically(args.file, document.dump(2) + "\n");
+  if (!ends_with(args.file, ".mat")) {
+    write_output(args.file, json_text(document) + "\n");
   } else {
     const double density = s.file.model.fluids().empty() ? 0.0 : s.file.model.fluids().front().density;
     std::vector<cmfm::MatVariable> variables{{"A", model.a},
@@ -171,17 +177,19 @@ int run_statespace(const Common& common, const StateSpaceArgs& args) {
   if (!args.matrices.empty())
     cmfm::export_matrix_market(s.system, args.matrices);
   progress.stage("done");
+  if (is_standard_output(args.file))
+    return 0;
   const json summary{{"model", common.model_path},    {"file", args.file},
                      {"states", model.a.rows()},      {"inputs", model.input_names},
                      {"outputs", model.output_names}, {"mass_flow_kg_s", model.mass_flow},
                      {"damping", s.damping}};
   if (common.json) {
-    std::cout << summary.dump(2) << "\n";
+    std::cout << json_text(summary) << "\n";
   } else {
     std::printf("%s: wrote %s: %ld states, inputs %s, outputs %s, mass flow %.6g kg/s, damping %s\n",
                 common.model_path.c_str(), args.file.c_str(), static_cast<long>(model.a.rows()),
-                summary["inputs"].dump().c_str(), summary["outputs"].dump().c_str(), model.mass_flow,
-                s.damping.c_str());
+                json_text(summary["inputs"], -1).c_str(), json_text(summary["outputs"], -1).c_str(),
+                model.mass_flow, s.damping.c_str());
   }
   return 0;
 }
@@ -190,6 +198,8 @@ int run_frf(const Common& common, const FrfArgs& args) {
   if (args.method != "reduced" && args.method != "full" && args.method != "both") {
     throw cmfm::InputError("--method " + args.method, "is not a method", "use reduced, full or both");
   }
+  if (!args.csv.empty())
+    check_output("--csv", args.csv, common.json);
   const std::vector<double> frequencies = parse_range("--f", args.frequencies);
   for (const double f : frequencies)
     if (f < 0)
@@ -239,16 +249,17 @@ int run_frf(const Common& common, const FrfArgs& args) {
     points.push_back(point);
   }
   if (!args.csv.empty())
-    cmfm::write_file_atomically(args.csv, csv.str());
+    write_output(args.csv, csv.str());
+  if (is_standard_output(args.csv))
+    return 0;  // the CSV is the output
   if (common.json) {
-    std::cout << json{{"model", common.model_path},
-                      {"input", args.input},
-                      {"output", args.output},
-                      {"mass_flow_kg_s", s.options.mass_flow},
-                      {"damping", s.damping},
-                      {"static_correction", args.static_correction},
-                      {"points", points}}
-                     .dump(2)
+    std::cout << json_text(json{{"model", common.model_path},
+                                {"input", args.input},
+                                {"output", args.output},
+                                {"mass_flow_kg_s", s.options.mass_flow},
+                                {"damping", s.damping},
+                                {"static_correction", args.static_correction},
+                                {"points", points}})
               << "\n";
     return 0;
   }
@@ -308,7 +319,7 @@ int run_percussion(const Common& common, const PercussionArgs& args) {
                  {"percussion_point_m", {point.x(), point.y(), point.z()}},
                  {"F_dis_row", matrix_json(s.reduced.model.casing_inertia.row(mode))[0]}};
   if (common.json) {
-    std::cout << out.dump(2) << "\n";
+    std::cout << json_text(out) << "\n";
     return 0;
   }
   std::printf(

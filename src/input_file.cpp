@@ -29,6 +29,8 @@ class Descriptor {
   int fd_;
 };
 
+}  // namespace
+
 const char* kind_of(mode_t mode) {
   if (S_ISDIR(mode))
     return "a directory";
@@ -40,8 +42,6 @@ const char* kind_of(mode_t mode) {
     return "a socket";
   return "not a regular file";
 }
-
-}  // namespace
 
 std::string read_input_file(const std::string& path, std::size_t max_bytes, const std::string& what) {
   const std::string where = path + ":1:1";

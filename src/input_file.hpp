@@ -1,10 +1,16 @@
 // Private: reading an input file whole, without blocking and without reading more than a limit.
 #pragma once
 
+#include <sys/types.h>
+
 #include <cstddef>
 #include <string>
 
 namespace cmfm::detail {
+
+/// What a file of this st_mode is, for messages: "a directory", "a FIFO (named pipe)", "a device",
+/// "a socket" (or "not a regular file").
+const char* kind_of(mode_t mode);
 
 /// The contents of the regular file at `path`, read whole. A path that is not a regular file (a
 /// directory, a FIFO, a device, a socket) is refused before anything is read from it: it is opened

@@ -29,7 +29,8 @@ HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
 BAD = HERE / "bad_models"
 EXAMPLE = ROOT / "examples" / "straight_pipe.yaml"
-LOCATION = re.compile(r"\.yaml:\d+:\d+:")
+# A position in the model file, or for a command-line error the option it names ("error: --flow ...").
+LOCATION = re.compile(r"\.yaml:\d+:\d+:|^error: --?[A-Za-z]", re.MULTILINE)
 # The first line of a bad-input message: "FILE:LINE:COLUMN: error: ..."
 ERROR_LINE = re.compile(r"^(?P<file>.*\.yaml):(?P<line>\d+):(?P<column>\d+): error: ")
 CORPUS = sorted(BAD.glob("*.yaml"))
@@ -55,7 +56,7 @@ def header(path):
 
 
 def assert_bad_input(status, out, err, expected=(), where=None):
-    """Exit status 2, nothing on stdout, a file:line:column and the expected texts on stderr."""
+    """Exit status 2, nothing on stdout, a file:line:column (or the option) and the expected texts on stderr."""
     assert status == 2, f"exit status {status}, expected 2; stderr:\n{err}"
     assert out == "", f"stdout should be empty, got:\n{out}"
     assert LOCATION.search(err), f"no FILE:LINE:COLUMN: on stderr:\n{err}"

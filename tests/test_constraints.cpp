@@ -940,22 +940,21 @@ TEST_F(ExportMatrixMarket, WriteFailingMidwayThrowsAndLeavesNoFile) {
   rlimit limited = saved;
   limited.rlim_cur = 1024;
   ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &limited), 0);
-  bool threw_input_error = false;
+  bool threw_io_error = false;
   std::string message;
   try {
     write_matrix_market(system.mass.free, path.string());
-  } catch (const InputError& e) {
-    threw_input_error = true;
+  } catch (const IoError& e) {
+    threw_io_error = true;
     message = e.what();
   } catch (...) {
     message = "another exception";
   }
   ::setrlimit(RLIMIT_FSIZE, &saved);  // restore before any output
   std::signal(SIGXFSZ, previous);
-  EXPECT_TRUE(threw_input_error) << "no InputError (" << message << "); the file on disk has "
-                                 << (fs::exists(path) ? std::to_string(fs::file_size(path))
-                                                      : std::string("no"))
-                                 << " bytes";
+  EXPECT_TRUE(threw_io_error) << "no IoError (" << message << "); the file on disk has "
+                              << (fs::exists(path) ? std::to_string(fs::file_size(path)) : std::string("no"))
+                              << " bytes";
   EXPECT_FALSE(fs::exists(path)) << "a truncated M.mtx was left in place";
   EXPECT_TRUE(partial_files().empty());
 }

@@ -257,15 +257,24 @@ assert scipy.io.loadmat(sys.argv[2])["s"][0] == "\u03a9 \U0001F600|\ufffd"
 
 // ---- rejections -----------------------------------------------------------------------------
 
-void expect_input_error(const std::function<void()>& write, const std::vector<std::string>& parts) {
+// `write` must throw Expected (InputError for bad input, IoError for a failed write) whose message
+// holds every one of `parts`.
+template <class Expected = InputError>
+void expect_error(const std::function<void()>& write, const std::vector<std::string>& parts) {
   try {
     write();
-    ADD_FAILURE() << "no InputError";
-  } catch (const InputError& error) {
+    ADD_FAILURE() << "no exception";
+  } catch (const Expected& error) {
     for (const std::string& part : parts)
       EXPECT_NE(std::string(error.what()).find(part), std::string::npos)
           << error.what() << "\nlacks: " << part;
+  } catch (const Error& error) {
+    ADD_FAILURE() << "another kind of cmfm::Error: " << error.what();
   }
+}
+
+void expect_input_error(const std::function<void()>& write, const std::vector<std::string>& parts) {
+  expect_error<InputError>(write, parts);
 }
 
 TEST_F(MatFile, InvalidNamesAreRejectedBeforeAnythingIsWritten) {
@@ -350,14 +359,14 @@ class FileSizeLimit {
   bool ok_ = false;
 };
 
-TEST_F(MatFile, FullDiskGivesInputErrorNoPartialFileAndTheOldFileIntact) {
+TEST_F(MatFile, FullDiskGivesIoErrorNoPartialFileAndTheOldFileIntact) {
   write_mat_file(path("model.mat"), sample_variables());
   const std::string before = bytes_of(path("model.mat"));
   const Eigen::MatrixXd big = Eigen::MatrixXd::Constant(100000, 1, 0.5);  // 800 kB
   {
     const FileSizeLimit limit(64 * 1024);
     ASSERT_TRUE(limit.ok());
-    expect_input_error(
+    expect_error<IoError>(
         [&] {
           write_mat_file(path("model.mat"), {{"V", big}});
         },
@@ -369,7 +378,7 @@ TEST_F(MatFile, FullDiskGivesInputErrorNoPartialFileAndTheOldFileIntact) {
   {
     const FileSizeLimit limit(fs::file_size(path("small.mat")));
     ASSERT_TRUE(limit.ok());
-    expect_input_error(
+    expect_error<IoError>(
         [&] {
           write_mat_file(path("model.mat"), {{"small", Eigen::MatrixXd::Ones(2, 2)}, {"V", big}});
         },

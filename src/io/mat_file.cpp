@@ -230,8 +230,9 @@ void write_mat_file(const std::string& path, const std::vector<MatVariable>& var
     if (!names.insert(variable.name).second)
       throw InputError(where, "is given twice", "give every variable its own name");
   }
-  // matio writes only to a file of its own opening: it writes the temporary itself.
-  detail::write_atomically(path, [&](const std::string& temporary) {
+  // matio writes only to a file of its own opening: it is given the name of the temporary that
+  // write_atomically created exclusively, and commit_temporary_file checks that name still holds it.
+  detail::write_atomically(path, [&](const std::string& temporary, std::FILE*) {
     return write_variables(temporary, variables) && complete_mat_file(temporary, variables.size());
   });
 }

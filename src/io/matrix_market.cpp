@@ -4,7 +4,7 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
+#include <sstream>
 #include <system_error>
 
 #include "atomic_write.hpp"
@@ -26,37 +26,19 @@ std::string csv_field(const std::string& text) {
 
 }  // namespace
 
-void write_file_atomically(const std::string& path, const std::string& contents) {
-  detail::write_atomically(path, [&](const std::string& temporary) {
-    std::FILE* out = std::fopen(temporary.c_str(), "wb");
-    if (!out)
-      return false;
-    bool ok = std::fwrite(contents.data(), 1, contents.size(), out) == contents.size();
-    ok = std::fflush(out) == 0 && ok;
-    ok = std::fclose(out) == 0 && ok;
-    return ok;
-  });
-}
-
 void write_matrix_market(const Eigen::MatrixXd& matrix, const std::string& path) {
   // Array format, column by column, as the MatrixMarket standard orders dense matrices.
-  detail::write_atomically(path, [&](const std::string& temporary) {
-    std::FILE* out = std::fopen(temporary.c_str(), "w");
-    if (!out)
-      return false;
+  detail::write_atomically(path, [&](const std::string&, std::FILE* out) {
     bool ok = std::fprintf(out, "%%%%MatrixMarket matrix array real general\n%ld %ld\n",
                            static_cast<long>(matrix.rows()), static_cast<long>(matrix.cols())) > 0;
     for (long j = 0; ok && j < matrix.cols(); ++j)
       for (long i = 0; ok && i < matrix.rows(); ++i)
         ok = std::fprintf(out, "%.17g\n", matrix(i, j)) > 0;
-    ok = std::fflush(out) == 0 && ok;
-    ok = std::fclose(out) == 0 && ok;
     return ok;
   });
 }
 
-void export_reduced_model(const ReducedModel& reduced, const std::string& directory) {
-  detail::create_directory(directory);
+void write_reduced_model_files(const ReducedModel& reduced, const std::string& directory) {
   const std::filesystem::path dir(directory);
   const std::pair<const char*, const Eigen::MatrixXd*> matrices[] = {{"K_red", &reduced.stiffness},
                                                                      {"D_red", &reduced.damping},
@@ -70,14 +52,16 @@ void export_reduced_model(const ReducedModel& reduced, const std::string& direct
   write_matrix_market(Eigen::MatrixXd(reduced.casing_coriolis), (dir / "F_dis_C1.mtx").string());
 }
 
+void export_reduced_model(const ReducedModel& reduced, const std::string& directory) {
+  write_directory_atomically(
+      directory, [&](const std::string& temporary) { write_reduced_model_files(reduced, temporary); });
+}
+
 void write_matrix_market(const SparseMatrix& matrix, const std::string& path) {
   // Written here rather than with Eigen::saveMarket, which does not report a failed write (a
   // full disk would leave a truncated file behind the rename). 17 significant digits make every
   // double round-trip.
-  detail::write_atomically(path, [&](const std::string& temporary) {
-    std::FILE* out = std::fopen(temporary.c_str(), "w");
-    if (!out)
-      return false;
+  detail::write_atomically(path, [&](const std::string&, std::FILE* out) {
     bool ok = std::fprintf(out, "%%%%MatrixMarket matrix coordinate real general\n%ld %ld %ld\n",
                            static_cast<long>(matrix.rows()), static_cast<long>(matrix.cols()),
                            static_cast<long>(matrix.nonZeros())) > 0;
@@ -89,34 +73,30 @@ void write_matrix_market(const SparseMatrix& matrix, const std::string& path) {
         }
       }
     }
-    ok = std::fflush(out) == 0 && ok;
-    ok = std::fclose(out) == 0 && ok;
     return ok;
   });
 }
 
 void export_matrix_market(const System& system, const std::string& directory) {
-  detail::create_directory(directory);
-  const std::filesystem::path dir(directory);
-  const std::pair<const char*, const PartitionedMatrix*> matrices[] = {
-      {"M", &system.mass},      {"D", &system.damping},         {"K", &system.stiffness},
-      {"C1", &system.coriolis}, {"N2", &system.flow_stiffness}, {"Np", &system.pressure_stiffness}};
-  for (const auto& [name, matrix] : matrices) {
-    write_matrix_market(matrix->free, (dir / (std::string(name) + ".mtx")).string());
-    write_matrix_market(matrix->casing,
-                        (dir / (std::string(name) + (name[1] ? "_12" : "12") + ".mtx")).string());
-  }
-  write_matrix_market(SparseMatrix(system.rigid_influence.sparseView(0.0, 0.0)), (dir / "R.mtx").string());
-  detail::write_atomically((dir / "dofs.csv").string(), [&](const std::string& temporary) {
-    std::ofstream out(temporary);
-    out << "index,node,direction\n";
+  write_directory_atomically(directory, [&](const std::string& temporary) {
+    const std::filesystem::path dir(temporary);
+    const std::pair<const char*, const PartitionedMatrix*> matrices[] = {
+        {"M", &system.mass},      {"D", &system.damping},         {"K", &system.stiffness},
+        {"C1", &system.coriolis}, {"N2", &system.flow_stiffness}, {"Np", &system.pressure_stiffness}};
+    for (const auto& [name, matrix] : matrices) {
+      write_matrix_market(matrix->free, (dir / (std::string(name) + ".mtx")).string());
+      write_matrix_market(matrix->casing,
+                          (dir / (std::string(name) + (name[1] ? "_12" : "12") + ".mtx")).string());
+    }
+    write_matrix_market(SparseMatrix(system.rigid_influence.sparseView(0.0, 0.0)), (dir / "R.mtx").string());
+    std::ostringstream dofs;
+    dofs << "index,node,direction\n";
     for (std::size_t dof = 0; dof < system.dofs.size(); ++dof) {
       const std::string& label = system.dofs.label(dof);
-      out << dof << ',' << csv_field(label.substr(0, label.rfind('.'))) << ','
-          << direction_name(system.dofs.direction_of(dof)) << '\n';
+      dofs << dof << ',' << csv_field(label.substr(0, label.rfind('.'))) << ','
+           << direction_name(system.dofs.direction_of(dof)) << '\n';
     }
-    out.flush();
-    return static_cast<bool>(out);
+    write_file_atomically((dir / "dofs.csv").string(), dofs.str());
   });
 }
 
