@@ -13,6 +13,7 @@ import os
 import pathlib
 import resource
 import signal
+import socket
 import stat
 import subprocess
 import sys
@@ -122,9 +123,14 @@ def character_device(tmp_path):
         return pathlib.Path("/dev/null")
 
 
-@pytest.mark.parametrize("kind", ["fifo", "device", "directory"])
+@pytest.mark.parametrize("kind", ["fifo", "device", "directory", "socket"])
 def test_an_output_file_that_is_not_a_regular_file_is_refused_and_kept(cmfm, tmp_path, kind):
-    if kind == "fifo":
+    if kind == "socket":
+        target = tmp_path / "out.csv"
+        server = socket.socket(socket.AF_UNIX)
+        server.bind(str(target))
+        check, text = stat.S_ISSOCK, "a socket"
+    elif kind == "fifo":
         target = tmp_path / "out.csv"
         os.mkfifo(target)
         check, text = stat.S_ISFIFO, "FIFO"
@@ -431,3 +437,37 @@ def test_a_plot_that_cannot_start_or_fails_keeps_the_old_folder(cmfm_control, tm
     assert status == 1 and "the plotting script failed (exit status 3)" in err, err
     assert snapshot(target) == old
     assert sorted(os.listdir(tmp_path)) == ["broken.py", "plots"]
+
+
+# ---- the catch handlers at main ----------------------------------------------------------------
+
+def sanitized(program):
+    """Whether the program is built with AddressSanitizer (which an address-space limit breaks)."""
+    return b"__asan_init" in pathlib.Path(program).read_bytes()
+
+
+def test_out_of_memory_is_a_message_and_exit_1_not_an_abort(cmfm, tmp_path):
+    """A tube of 50000 elements under a 200 MB address-space limit: std::bad_alloc in the assembly."""
+    if sanitized(cmfm):
+        pytest.skip("AddressSanitizer reserves more address space than the limit")
+    model = tmp_path / "long.yaml"
+    model.write_text(EXAMPLE.read_text().replace("max_element_length: L/20", "max_element_length: L/50000"))
+
+    def limit():
+        resource.setrlimit(resource.RLIMIT_AS, (200 << 20, 200 << 20))
+
+    process = subprocess.run([cmfm, "check", model], capture_output=True, text=True, timeout=60, preexec_fn=limit)
+    assert process.returncode == 1, process.stderr
+    assert "cmfm: error: out of memory" in process.stderr and "terminate" not in process.stderr
+
+
+def test_an_exception_from_the_json_library_is_a_message_not_an_abort(cmfm_control, tmp_path):
+    """A state-space file with the number 1e400 (beyond double): nlohmann::json throws
+    out_of_range, which is not cmfm's own; the program reports it and exits non-zero."""
+    source = ROOT / "examples" / "control"
+    (tmp_path / "window_platform.yaml").write_text((source / "window_platform.yaml").read_text())
+    text = (source / "window_state_space.json").read_text()
+    (tmp_path / "window_state_space.json").write_text(text.replace("0.0", "1e400", 1))
+    status, out, err = run(cmfm_control, tmp_path / "window_platform.yaml", "--json", timeout=60)
+    assert status in (1, 2) and out == "", err
+    assert "1e400" in err and "terminate" not in err, err
