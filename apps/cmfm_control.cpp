@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -26,6 +27,7 @@
 #include <iostream>
 #include <map>
 #include <sstream>
+#include <vector>
 
 #include "cmfm/atomic_file.hpp"
 #include "cmfm/error.hpp"
@@ -193,12 +195,13 @@ void run_plot_script(const std::string& spec_path, const std::string& where) {
   pid_t child = 0;
   const int error = posix_spawnp(&child, python.c_str(), &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
-  const std::string fix =
-      "see its message above; it needs " + python + " with matplotlib (set CMFM_PYTHON to the Python to use)";
   if (error != 0) {
     throw cmfm::NumericalError(
-        where, "the plotting script could not be started: " + python + ": " + std::strerror(error), fix);
+        where, "the plotting script could not be started: " + python + ": " + std::strerror(error),
+        "set CMFM_PYTHON to a Python that has matplotlib");
   }
+  const std::string fix =
+      "see its message above; it needs " + python + " with matplotlib (set CMFM_PYTHON to the Python to use)";
   int status = 0;
   while (::waitpid(child, &status, 0) < 0) {
     if (errno != EINTR)

@@ -41,7 +41,7 @@ bool is_bad_path(int error) {
   const std::string problem = what + ": " + std::strerror(error);
   if (is_bad_path(error))
     throw InputError(where, problem,
-                     "give a path whose directories exist (or can be created) and are not in the way");
+                     "check that the directory exists (or can be created) and that nothing is in the way");
   throw IoError(where, problem, kWriteFix);
 }
 
