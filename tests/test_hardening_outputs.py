@@ -471,3 +471,19 @@ def test_an_exception_from_the_json_library_is_a_message_not_an_abort(cmfm_contr
     status, out, err = run(cmfm_control, tmp_path / "window_platform.yaml", "--json", timeout=60)
     assert status in (1, 2) and out == "", err
     assert "1e400" in err and "terminate" not in err, err
+
+
+def test_a_symlink_to_a_directory_is_followed_and_kept(cmfm, tmp_path):
+    """The set replaces the directory the link points to; the link stays a link."""
+    real = tmp_path / "real"
+    link = tmp_path / "link"
+    status, _, err = run(cmfm, *export_args("1.0", real))
+    assert status == 0, err
+    old = snapshot(real)
+    link.symlink_to(real)
+    status, _, err = run(cmfm, *export_args("0.8", link))
+    assert status == 0, err
+    assert link.is_symlink() and os.readlink(link) == str(real)
+    new = snapshot(real)
+    assert sorted(new) == EXPORT_FILES and new["K.mtx"] != old["K.mtx"]
+    assert sorted(os.listdir(tmp_path)) == ["link", "real"]
