@@ -13,14 +13,13 @@ cmfm::LoadOptions load_options(const Common& common) {
     if (equals == std::string::npos || equals == 0) {
       throw cmfm::InputError("--set " + setting, "expected NAME=VALUE", "write for example --set L=0.05");
     }
+    // The value is an expression of the model's parameters, evaluated by the loader where the
+    // file defines the parameter (--set L=2*W).
     const std::string value = setting.substr(equals + 1);
-    char* end = nullptr;
-    const double number = std::strtod(value.c_str(), &end);
-    if (value.empty() || *end != '\0' || !std::isfinite(number)) {
-      throw cmfm::InputError("--set " + setting, "'" + value + "' is not a finite number",
-                             "give a number in SI units");
-    }
-    options.parameter_overrides[setting.substr(0, equals)] = number;
+    if (value.find_first_not_of(" \t") == std::string::npos)
+      throw cmfm::InputError("--set " + setting, "gives no value",
+                             "write for example --set L=0.05 or --set L=2*W");
+    options.parameter_expressions[setting.substr(0, equals)] = value;
   }
   return options;
 }

@@ -329,8 +329,13 @@ int main(int argc, char** argv) {
                  error.fix().c_str());
     return kExitBadInput;
   } catch (const cmfm::InputError& error) {
-    // Library errors name an entity ("node 'n3'"): point at the node's definition when known.
     const std::string& entity = error.where();
+    if (entity.rfind("--set ", 0) == 0) {  // a --set value is not in the file: no file position
+      std::fprintf(stderr, "error: %s: %s. %s\n", entity.c_str(), error.problem().c_str(),
+                   error.fix().c_str());
+      return kExitBadInput;
+    }
+    // Library errors name an entity ("node 'n3'"): point at the node's definition when known.
     std::string where = common.model_path + ":1:1";
     const std::string prefix = "node '";
     if (entity.rfind(prefix, 0) == 0 && entity.back() == '\'') {

@@ -144,7 +144,7 @@ def test_set_unknown_parameter(cmfm):
 
 def test_set_not_a_number(cmfm):
     status, out, err = run(cmfm, "check", EXAMPLE, "--set", "L=half")
-    assert status == 2 and out == "" and "not a finite number" in err, err
+    assert status == 2 and out == "" and "error: --set L=half: parameter 'L': cannot evaluate 'half'" in err, err
 
 
 def test_missing_model_file(cmfm, tmp_path):

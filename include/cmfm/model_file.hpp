@@ -42,6 +42,11 @@ struct ModelFileWarning {
 struct LoadOptions {
   /// Parameter values that replace the file's (command line --set NAME=VALUE).
   std::map<std::string, double> parameter_overrides;
+  /// Parameter expressions that replace the file's (command line --set NAME=EXPRESSION): each is
+  /// evaluated where the file defines NAME, as the file's own expression would be (it may use
+  /// the parameters defined before it). A bad one is an InputError whose where() is
+  /// "--set NAME=EXPRESSION" (no file position).
+  std::map<std::string, std::string> parameter_expressions;
   /// Treat warnings about implausible values as errors.
   bool strict = false;
   /// Largest accepted file size [bytes].

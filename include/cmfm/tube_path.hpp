@@ -3,8 +3,10 @@
 
 #include <cstddef>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "cmfm/error.hpp"
 #include "cmfm/model.hpp"
 
 namespace cmfm {
@@ -29,11 +31,25 @@ struct DiscretisedPath {
   double length = 0;                       ///< total arc length [m]
 };
 
+/// An InputError about one point of the path: point() is its index in TubePath::corners (the
+/// model loader reports the error at that point's place in the file).
+class TubePathError : public InputError {
+ public:
+  TubePathError(std::size_t point, std::string where, std::string problem, std::string fix)
+      : InputError(std::move(where), std::move(problem), std::move(fix)), point_(point) {}
+  std::size_t point() const noexcept { return point_; }
+
+ private:
+  std::size_t point_;
+};
+
 /// Discretises a path. Throws InputError (with `name` in the message) for fewer than two
-/// corners, a zero-length segment, a U-turn (180 degree corner), a negative radius, a bend radius
-/// whose tangent points do not fit on the adjacent segments, a station outside the path, or
-/// segments that come closer than `clearance` (e.g. the outer diameter) without being
-/// neighbours (a self-intersecting path).
+/// corners or a station outside the path, and TubePathError for a zero-length segment, a U-turn
+/// (180 degree corner), a negative radius, a radius below clearance / 2, a bend radius whose
+/// tangent points do not fit on the adjacent segments, a sharp corner folded so far that the
+/// tube (of outer diameter `clearance`) would lie on itself, or segments that come closer than
+/// `clearance` without being neighbours (a self-intersecting path). `clearance` is the outer
+/// diameter of a circular tube (a tiny length for a generic section, which has none).
 DiscretisedPath discretise(const TubePath& path, const std::string& name, double clearance);
 
 }  // namespace cmfm

@@ -56,14 +56,8 @@ class EvaluationLoader : private detail::YamlReader {
   EvaluationFile parse(const std::string& source, const std::string& path) {
     result_.file = path;
     folder_ = std::filesystem::path(path).parent_path();
-    YAML::Node root;
-    try {
-      root = YAML::Load(source);
-    } catch (const YAML::ParserException& error) {
-      throw ModelFileError(
-          {path, error.mark.line + 1, error.mark.column + 1}, "YAML syntax error: " + error.msg,
-          "fix the syntax (indentation with spaces, 'key: value', lists in [ ] or '- ' lines)");
-    }
+    const YAML::Node root = detail::load_one_document(
+        detail::with_newlines(source), path, "start it with 'cmfm_control: 1' (see docs/control-format.md)");
     const Located doc{root, path};
     if (!root.IsMap())
       fail(doc, "the evaluation file is not a mapping of keys",

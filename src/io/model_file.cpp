@@ -49,11 +49,12 @@ class Loader : private detail::YamlReader {
   ModelFile load(const std::string& text, const std::string& file);
 
  private:
-  void warn(const Located& value, const std::string& message) {
+  void warn(const Located& value, const std::string& message) { warn(where(value), message); }
+  void warn(const SourceLocation& location, const std::string& message) {
     if (options_.strict)
-      fail(value, message + " (an error with --strict)",
-           "check the value and its unit (SI: metres, pascals, kilograms)");
-    result_.warnings.push_back({where(value), message});
+      throw ModelFileError(location, message + " (an error with --strict)",
+                           "check the value and its unit (SI: metres, pascals, kilograms)");
+    result_.warnings.push_back({location, message});
   }
 
   // ---- documents and includes --------------------------------------------------------------
@@ -68,6 +69,7 @@ class Loader : private detail::YamlReader {
   void build_nodes();
   void build_elements();
   void build_tubes();
+  void check_flow_continuity();
   void build_rigid_bodies();
   void build_bushings();
   void build_rigid_links();
@@ -115,19 +117,7 @@ const std::vector<std::string> kTopLevelKeys = {
     "casing",     "nodes",     "elements",   "tubes",     "rigid_bodies", "bushings", "rigid_links",
     "supports",   "actuators", "sensors",    "inputs",    "outputs",      "damping"};
 
-// Line and column (1-based) of byte offset `at` in text.
-SourceLocation position_in(const std::string& text, std::size_t at, const std::string& file) {
-  int line = 1, column = 1;
-  for (std::size_t k = 0; k < at && k < text.size(); ++k) {
-    if (text[k] == '\n') {
-      ++line;
-      column = 1;
-    } else {
-      ++column;
-    }
-  }
-  return {file, line, column};
-}
+using detail::position_in;
 
 // Two checks yaml-cpp does not make: the text must be UTF-8, and a quoted scalar must be closed
 // (yaml-cpp 0.7 lets an unterminated quote swallow the rest of the file).
@@ -185,55 +175,21 @@ void check_utf8_and_quotes(const std::string& text, const std::string& file) {
                              " quote opened here is never closed",
                          "close the quoted text on the same line");
   }
-  // yaml-cpp's Load reads the first document only: a '---' after content starts a second one.
-  bool content = false;
-  for (std::size_t begin = 0; begin < text.size();) {
-    const std::size_t end = std::min(text.find('\n', begin), text.size());
-    const std::string line = text.substr(begin, end - begin);
-    const std::size_t first = line.find_first_not_of(" \t\r");
-    if (line.rfind("---", 0) == 0 && (line.size() == 3 || line[3] == ' ' || line[3] == '\r')) {
-      if (content) {
-        throw ModelFileError(position_in(text, begin, file),
-                             "the file holds more than one YAML document ('---')",
-                             "keep one model per file; use 'include:' to combine files");
-      }
-    } else if (first != std::string::npos && line[first] != '#' && line.rfind("%", 0) != 0) {
-      content = true;
-    }
-    begin = end + 1;
-  }
 }
 
-YAML::Node Loader::parse(const std::string& text, const std::string& file) const {
+YAML::Node Loader::parse(const std::string& source, const std::string& file) const {
+  const std::string text = detail::with_newlines(source);
   // Binary garbage: a NUL byte or another control character cannot be in a YAML text.
   for (std::size_t i = 0; i < text.size(); ++i) {
     const unsigned char c = static_cast<unsigned char>(text[i]);
-    if (c == 0 || (c < 0x20 && c != '\n' && c != '\r' && c != '\t')) {
-      int line = 1, column = 1;
-      for (std::size_t k = 0; k < i; ++k) {
-        if (text[k] == '\n') {
-          ++line;
-          column = 1;
-        } else {
-          ++column;
-        }
-      }
-      throw ModelFileError({file, line, column},
+    if (c == 0 || (c < 0x20 && c != '\n' && c != '\t')) {
+      throw ModelFileError(position_in(text, i, file),
                            "the file contains a binary control character (byte " + std::to_string(c) + ")",
                            "give a YAML text file (UTF-8)");
     }
   }
   check_utf8_and_quotes(text, file);
-  try {
-    return YAML::Load(text);
-  } catch (const YAML::ParserException& error) {
-    throw ModelFileError(
-        {file, error.mark.line + 1, error.mark.column + 1}, "YAML syntax error: " + error.msg,
-        "fix the syntax (indentation with spaces, 'key: value', lists in [ ] or '- ' lines)");
-  } catch (const YAML::Exception& error) {
-    throw ModelFileError({file, error.mark.line + 1, error.mark.column + 1}, "YAML error: " + error.msg,
-                         "fix the syntax");
-  }
+  return detail::load_one_document(text, file, "start it with 'cmfm_model: 1' (see docs/model-format.md)");
 }
 
 // The model file or an include, placed at `from` (the include's line, or path:1:1) when refused.
@@ -251,18 +207,6 @@ void Loader::read_document(const std::string& source, const std::string& file,
                            std::vector<std::string>& stack) {
   const YAML::Node root = parse(source, file);
   const Located doc{root, file};
-  if (!root.IsDefined() || root.IsNull()) {
-    // Blank lines and comments only: an empty file; anything else is YAML that holds no value.
-    bool blank = true;
-    std::istringstream lines(source);
-    for (std::string line; blank && std::getline(lines, line);) {
-      const std::size_t first = line.find_first_not_of(" \t\r");
-      blank = first == std::string::npos || line[first] == '#';
-    }
-    throw ModelFileError({file, 1, 1},
-                         blank ? "the file is empty" : "the file holds no model (its YAML is a null value)",
-                         "start it with 'cmfm_model: 1' (see docs/model-format.md)");
-  }
   if (!root.IsMap())
     fail(doc, "the top level of a model file must be a mapping", "start the file with 'cmfm_model: 1'");
   check_keys(doc, "the model file", kTopLevelKeys, {"cmfm_model"});
@@ -309,7 +253,7 @@ std::vector<std::pair<Located, Located>> Loader::entries(const std::string& key)
     require_map(section, "'" + key + "'");
     for (const auto& entry : section.node) {
       const Located name{entry.first, doc.file};
-      const std::string n = entry.first.Scalar();
+      const std::string n = text(name, "a name in '" + key + "'");
       if (const auto it = seen.find(n); it != seen.end()) {
         fail(name, "'" + n + "' is defined twice in '" + key + "' (first at " + where(it->second).str() + ")",
              "give every entry a unique name");
@@ -335,12 +279,28 @@ void Loader::build_parameters() {
     if (name == "pi")
       fail(key, "'pi' is a built-in constant and cannot be a parameter", "choose another name");
     const auto override_value = options_.parameter_overrides.find(name);
-    result_.parameters[name] = override_value != options_.parameter_overrides.end()
-                                   ? override_value->second
-                                   : number(value, "parameter '" + name + "'");
+    const auto override_expression = options_.parameter_expressions.find(name);
+    if (override_value != options_.parameter_overrides.end()) {
+      result_.parameters[name] = override_value->second;
+    } else if (override_expression != options_.parameter_expressions.end()) {
+      const std::string option = "--set " + name + "=" + override_expression->second;
+      try {
+        result_.parameters[name] = evaluate(override_expression->second, "parameter '" + name + "'");
+      } catch (const InputError& error) {
+        throw InputError(option, error.problem(),
+                         error.fix() + " (a --set value may use the parameters defined above '" + name +
+                             "' in the file, as the file's own expression would)");
+      }
+    } else {
+      result_.parameters[name] = number(value, "parameter '" + name + "'");
+    }
   }
-  for (const auto& [name, value] : options_.parameter_overrides) {
-    (void)value;
+  std::vector<std::string> overridden;
+  for (const auto& entry : options_.parameter_overrides)
+    overridden.push_back(entry.first);
+  for (const auto& entry : options_.parameter_expressions)
+    overridden.push_back(entry.first);
+  for (const std::string& name : overridden) {
     if (!result_.parameters.count(name)) {
       std::vector<std::string> names;
       for (const auto& entry : result_.parameters)
@@ -596,7 +556,7 @@ void Loader::build_tubes() {
       require_map(points, what + " points");
       for (const auto& entry : points.node) {
         const Located point{entry.second, value.file};
-        const std::string point_name = entry.first.Scalar();
+        const std::string point_name = text({entry.first, value.file}, what + " point name");
         check_keys(point, what + " point '" + point_name + "'", {"corner", "arc_length", "at"});
         if (point.node.size() != 1)
           fail(point, what + " point '" + point_name + "' needs exactly one of corner, arc_length, at",
@@ -633,11 +593,20 @@ void Loader::build_tubes() {
     }
     if (result_.model.sections()[section].kind == Section::Kind::circular_tube)
       clearance = result_.model.sections()[section].outer_diameter;
+    // An error about one point of the path is reported at that point.
+    auto discretised = [&](const TubePath& to_split) {
+      try {
+        return discretise(to_split, name, clearance);
+      } catch (const TubePathError& error) {
+        throw ModelFileError(where({corners.node[error.point()], value.file}),
+                             error.where() + ": " + error.problem(), error.fix());
+      }
+    };
     // A named point beyond the path's end is reported at its arc_length.
     const DiscretisedPath without_stations = at(corners, [&] {
       TubePath bare = path;
       bare.stations.clear();
-      return discretise(bare, name, clearance);
+      return discretised(bare);
     });
     for (std::size_t k = 0; k < path.stations.size(); ++k) {
       if (path.stations[k] > without_stations.length * (1 + 1e-12)) {
@@ -647,9 +616,8 @@ void Loader::build_tubes() {
              "give an arc length between 0 and the path length");
       }
     }
-    const DiscretisedPath discrete = path.stations.empty()
-                                         ? without_stations
-                                         : at(corners, [&] { return discretise(path, name, clearance); });
+    const DiscretisedPath discrete =
+        path.stations.empty() ? without_stations : at(corners, [&] { return discretised(path); });
 
     // Ends: casing, fixed, free, or the name of an existing node at the path's end point.
     std::string ends[2] = {"free", "free"};
@@ -763,6 +731,61 @@ void Loader::build_tubes() {
                                      "'; use arc_length to place a node exactly there");
       }
       result_.named_points[name + "." + point_name] = path_nodes[best];
+    }
+  }
+}
+
+// Conservation of mass in steady flow: at a node where tube ends meet, the flow fractions that
+// arrive must add up to those that leave, and the open inlets (nodes that only feed tubes) must
+// together take the meter's whole flow, as must the open outlets. Tolerance 1e-6 on fractions of
+// order 1: fractions typed with six digits (0.333333) or as expressions (1/3) pass, a doubled or
+// forgotten tube is off by a tenth or more.
+void Loader::check_flow_continuity() {
+  constexpr double kTolerance = 1e-6;
+  std::map<std::size_t, double> arriving, leaving;  // by node index: the warnings in a stable order
+  bool flowing = false;
+  for (const Tube& tube : result_.model.tubes()) {
+    leaving[tube.beam.nodes[0]] += tube.flow_fraction;
+    arriving[tube.beam.nodes[1]] += tube.flow_fraction;
+    flowing = flowing || tube.flow_fraction > 0;
+  }
+  if (!flowing)
+    return;  // no tube carries flow: nothing is conserved
+  struct OpenEnds {
+    double total = 0;
+    std::vector<std::string> listed;  // "'node' fraction"
+    std::optional<std::size_t> first;
+  } inlets, outlets;
+  std::set<std::size_t> nodes;
+  for (const auto& entry : leaving)
+    nodes.insert(entry.first);
+  for (const auto& entry : arriving)
+    nodes.insert(entry.first);
+  const auto& model_nodes = result_.model.nodes();
+  for (const std::size_t node : nodes) {
+    const double in = arriving[node], out = leaving[node];
+    const std::string& name = model_nodes[node].name;
+    if (in > 0 && out > 0) {
+      if (std::abs(in - out) > kTolerance)
+        warn(result_.location_of_node(name),
+             "flow continuity: the tubes that end at node '" + name + "' bring a flow fraction of " +
+                 detail::format_number(in) + " but those that start there take " +
+                 detail::format_number(out) + "; check the tubes' flow_fraction");
+      continue;
+    }
+    OpenEnds& ends = out > 0 ? inlets : outlets;
+    ends.total += out > 0 ? out : in;
+    ends.listed.push_back("'" + name + "' " + detail::format_number(out > 0 ? out : in));
+    if (!ends.first)
+      ends.first = node;
+  }
+  for (const auto* ends : {&inlets, &outlets}) {
+    if (ends->first && std::abs(ends->total - 1) > kTolerance) {
+      warn(result_.location_of_node(model_nodes[*ends->first].name),
+           std::string("flow continuity: the meter's open tube ") + (ends == &inlets ? "inlets" : "outlets") +
+               " (" + join(ends->listed) + ") carry flow fractions that add up to " +
+               detail::format_number(ends->total) +
+               ", not 1 (the whole flow); check the tubes' flow_fraction (0.5 each for two parallel tubes)");
     }
   }
 }
@@ -1106,6 +1129,7 @@ ModelFile Loader::load(const std::string& text, const std::string& file) {
   build_nodes();
   build_tubes();
   build_elements();
+  check_flow_continuity();
   build_rigid_bodies();
   build_bushings();
   build_rigid_links();

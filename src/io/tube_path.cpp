@@ -77,54 +77,86 @@ DiscretisedPath discretise(const TubePath& path, const std::string& name, double
     throw InputError(who, "needs at least one element per bend", "set elements_per_bend >= 1");
   for (std::size_t i = 0; i + 1 < c.size(); ++i) {
     if (!c[i].allFinite() || !c[i + 1].allFinite())
-      throw InputError(who, "has a non-finite point", "give finite coordinates");
+      throw TubePathError(c[i].allFinite() ? i + 1 : i, who, "has a non-finite point",
+                          "give finite coordinates");
     if ((c[i + 1] - c[i]).norm() == 0.0) {
-      throw InputError(who,
-                       "segment " + std::to_string(i + 1) + " (points " + std::to_string(i + 1) + " and " +
-                           std::to_string(i + 2) + ") has zero length",
-                       "remove the repeated point");
+      throw TubePathError(i + 1, who,
+                          "segment " + std::to_string(i + 1) + " (points " + std::to_string(i + 1) + " and " +
+                              std::to_string(i + 2) + ") has zero length",
+                          "remove the repeated point");
     }
   }
 
   // Tangent points: each rounded corner k takes setback r tan(turn / 2) from both neighbours.
+  // The tube's wall needs room too: the inner wall of a bend has radius r - D/2, so r < D/2
+  // cannot be bent, and a sharp (mitred) corner cuts the inner wall back by (D/2) tan(turn / 2)
+  // along both legs (the mitre plane bisects the corner). wall_setback is that room, with
+  // D = clearance; a leg shorter than it means the tube folds back onto itself.
   const std::size_t corners = c.size() - 2;
-  std::vector<double> setback(corners, 0.0), turn(corners, 0.0);
+  const double half_diameter = 0.5 * clearance;
+  std::vector<double> setback(corners, 0.0), wall_setback(corners, 0.0), turn(corners, 0.0);
   for (std::size_t k = 0; k < corners; ++k) {
     const Vector3 in = (c[k + 1] - c[k]).normalized(), out = (c[k + 2] - c[k + 1]).normalized();
     turn[k] = std::acos(std::clamp(in.dot(out), -1.0, 1.0));
     const double radius = path.bend_radii[k];
     if (!(radius >= 0) || !std::isfinite(radius)) {
-      throw InputError(
-          who, "bend radius at corner " + std::to_string(k + 1) + " is " + detail::format_number(radius),
+      throw TubePathError(
+          k + 1, who,
+          "bend radius at corner " + std::to_string(k + 1) + " is " + detail::format_number(radius),
           "give a bend radius of zero (sharp kink) or more");
     }
+    if (radius > 0 && radius < half_diameter) {
+      throw TubePathError(k + 1, who,
+                          "bend radius " + detail::format_number(radius) + " m at corner " +
+                              std::to_string(k + 1) + " is less than half the tube's outer diameter (" +
+                              detail::format_number(half_diameter) + " m): the inner wall cannot be bent",
+                          "give a bend radius of at least half the outer diameter (tubes are bent at 1.5 "
+                          "diameters or more), or 0 for a sharp mitred corner");
+    }
     if (turn[k] > M_PI - 1e-9) {
-      throw InputError(who,
-                       "turns back on itself at corner " + std::to_string(k + 1) + " (a 180 degree U-turn)",
-                       "add a corner point so that the U-turn is made of two bends");
+      throw TubePathError(
+          k + 1, who, "turns back on itself at corner " + std::to_string(k + 1) + " (a 180 degree U-turn)",
+          "add a corner point so that the U-turn is made of two bends");
     }
     setback[k] = radius * std::tan(turn[k] / 2);
+    wall_setback[k] = std::max(radius, half_diameter) * std::tan(turn[k] / 2);
   }
   for (std::size_t i = 0; i + 1 < c.size(); ++i) {
     const double length = (c[i + 1] - c[i]).norm();
-    const double used = (i >= 1 ? setback[i - 1] : 0.0) + (i < corners ? setback[i] : 0.0);
-    if (used > length * (1 + 1e-12)) {
-      throw InputError(who,
-                       "the bend radii at the ends of segment " + std::to_string(i + 1) + " need " +
-                           detail::format_number(used) + " m of it, but it is only " +
-                           detail::format_number(length) + " m long",
-                       "make the bend radius smaller or the segment longer");
+    const double before = i >= 1 ? setback[i - 1] : 0.0, after = i < corners ? setback[i] : 0.0;
+    const double wall_before = i >= 1 ? wall_setback[i - 1] : 0.0,
+                 wall_after = i < corners ? wall_setback[i] : 0.0;
+    // The corner that takes more of the segment is the one to change.
+    const std::size_t worse = i >= 1 && (i >= corners || wall_before >= wall_after) ? i : i + 1;
+    if (before + after > length * (1 + 1e-12)) {
+      throw TubePathError(worse, who,
+                          "the bend radii at the ends of segment " + std::to_string(i + 1) + " need " +
+                              detail::format_number(before + after) + " m of it, but it is only " +
+                              detail::format_number(length) + " m long",
+                          "make the bend radius smaller or the segment longer");
+    }
+    if (wall_before + wall_after > length * (1 + 1e-12)) {
+      const double degrees = turn[worse - 1] * 180 / M_PI;
+      throw TubePathError(worse, who,
+                          "the corner at point " + std::to_string(worse + 1) + " turns by " +
+                              detail::format_number(degrees) + " degrees: a tube of outer diameter " +
+                              detail::format_number(clearance) + " m folds back onto itself along " +
+                              detail::format_number(wall_before + wall_after) + " m of segment " +
+                              std::to_string(i + 1) + ", which is only " + detail::format_number(length) +
+                              " m long",
+                          "turn less, lengthen the segment, or make a U-turn of two bends with a bend radius "
+                          "of at least half the outer diameter");
     }
   }
   // Non-neighbouring segments of the corner polyline must keep the clearance.
   for (std::size_t i = 0; i + 1 < c.size(); ++i) {
     for (std::size_t j = i + 2; j + 1 < c.size(); ++j) {
       if (segment_distance(c[i], c[i + 1], c[j], c[j + 1]) < clearance) {
-        throw InputError(who,
-                         "segments " + std::to_string(i + 1) + " and " + std::to_string(j + 1) +
-                             " come closer than " + detail::format_number(clearance) +
-                             " m: the path intersects itself",
-                         "move the points so that the tube does not cross itself");
+        throw TubePathError(j, who,
+                            "segments " + std::to_string(i + 1) + " and " + std::to_string(j + 1) +
+                                " come closer than " + detail::format_number(clearance) +
+                                " m: the path intersects itself",
+                            "move the points so that the tube does not cross itself");
       }
     }
   }

@@ -25,6 +25,130 @@ struct Located {
   std::string file;
 };
 
+// Line and column (1-based) of byte offset `at` in text (lines end with '\n').
+inline SourceLocation position_in(const std::string& text, std::size_t at, const std::string& file) {
+  int line = 1, column = 1;
+  for (std::size_t k = 0; k < at && k < text.size(); ++k) {
+    if (text[k] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  return {file, line, column};
+}
+
+// The text with every line break as '\n': CR LF (Windows) and a lone CR (classic Mac OS) both
+// end a line in YAML (YAML 1.2 §5.4), but yaml-cpp 0.7 reads a lone CR as part of the line, so
+// that a CR-only file is one line; after this, lines and columns count as an editor shows them.
+inline std::string with_newlines(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] != '\r')
+      out += text[i];
+    else if (i + 1 >= text.size() || text[i + 1] != '\n')
+      out += '\n';
+  }
+  return out;
+}
+
+// Whether `line` is a YAML document marker `marker` ("---" or "..."): at column 1, followed by a
+// blank or the end of the line.
+inline bool is_document_marker(const std::string& line, const char* marker) {
+  return line.rfind(marker, 0) == 0 && (line.size() == 3 || line[3] == ' ' || line[3] == '\t');
+}
+
+// Parses the one YAML document of `text` (after with_newlines). yaml-cpp's YAML::Load returns the
+// first document and silently drops everything after a '...' end marker or a second '---'; an
+// input file holds one document, so any content after the first is refused where it starts.
+// An empty text (blank lines and comments) or a null document is refused at 1:1 with
+// `start_hint` ("start it with 'cmfm_model: 1' ...").
+inline YAML::Node load_one_document(const std::string& text, const std::string& file,
+                                    const std::string& start_hint) {
+  bool content = false, ended = false;
+  for (std::size_t begin = 0; begin < text.size();) {
+    const std::size_t end = std::min(text.find('\n', begin), text.size());
+    const std::string line = text.substr(begin, end - begin);
+    const std::size_t first = line.find_first_not_of(" \t");
+    const bool blank = first == std::string::npos || line[first] == '#';
+    if (is_document_marker(line, "---")) {
+      if (content || ended)
+        throw ModelFileError(position_in(text, begin, file),
+                             "the file holds more than one YAML document (a second '---' starts here)",
+                             "keep one document per file; a model combines files with 'include:'");
+      const std::size_t rest = line.find_first_not_of(" \t", 3);
+      content = rest != std::string::npos && line[rest] != '#';
+    } else if (is_document_marker(line, "...")) {
+      ended = content = true;
+    } else if (!blank && ended) {
+      throw ModelFileError(position_in(text, begin + first, file),
+                           "content after the document end marker '...' (YAML would drop it silently)",
+                           "remove the '...' line, or the text after it");
+    } else if (!blank && line[0] != '%') {
+      content = true;
+    }
+    begin = end + 1;
+  }
+  std::vector<YAML::Node> documents;
+  try {
+    documents = YAML::LoadAll(text);
+  } catch (const YAML::ParserException& error) {
+    throw ModelFileError(
+        {file, error.mark.line + 1, error.mark.column + 1}, "YAML syntax error: " + error.msg,
+        "fix the syntax (indentation with spaces, 'key: value', lists in [ ] or '- ' lines)");
+  } catch (const YAML::Exception& error) {
+    throw ModelFileError({file, std::max(1, error.mark.line + 1), std::max(1, error.mark.column + 1)},
+                         "YAML error: " + error.msg, "fix the syntax");
+  }
+  if (documents.size() > 1) {  // a case the line scan above does not know; YAML gives its place
+    const YAML::Mark mark = documents[1].Mark();
+    throw ModelFileError({file, std::max(1, mark.line + 1), std::max(1, mark.column + 1)},
+                         "the file holds more than one YAML document",
+                         "keep one document per file; a model combines files with 'include:'");
+  }
+  if (documents.empty() || !documents.front().IsDefined() || documents.front().IsNull()) {
+    bool blank = true;
+    std::istringstream lines(text);
+    for (std::string line; blank && std::getline(lines, line);) {
+      const std::size_t first = line.find_first_not_of(" \t");
+      blank = first == std::string::npos || line[first] == '#' || is_document_marker(line, "---") ||
+              is_document_marker(line, "...");
+    }
+    throw ModelFileError({file, 1, 1}, blank ? "the file is empty" : "the file's YAML is a null value",
+                         start_hint);
+  }
+  return documents.front();
+}
+
+// Offset of the first comma of `expression` that is not inside a function call's argument list
+// (min(a, b)), or npos. muparser reads such a comma as a separator of several results and returns
+// the last, so that a decimal comma "0,25" gives 25 (and "7,8e3" gives 8000) without an error.
+inline std::size_t decimal_comma(const std::string& expression) {
+  std::vector<bool> call;  // per open parenthesis: does it open a function's arguments?
+  for (std::size_t i = 0; i < expression.size(); ++i) {
+    const char c = expression[i];
+    if (c == '(') {
+      std::size_t name_end = i;
+      while (name_end > 0 && expression[name_end - 1] == ' ')
+        --name_end;
+      std::size_t name_begin = name_end;
+      while (name_begin > 0 && (std::isalnum(static_cast<unsigned char>(expression[name_begin - 1])) ||
+                                expression[name_begin - 1] == '_'))
+        --name_begin;
+      call.push_back(name_begin < name_end &&
+                     (std::isalpha(static_cast<unsigned char>(expression[name_begin])) ||
+                      expression[name_begin] == '_'));
+    } else if (c == ')' && !call.empty()) {
+      call.pop_back();
+    } else if (c == ',' && (call.empty() || !call.back())) {
+      return i;
+    }
+  }
+  return std::string::npos;
+}
+
 class YamlReader {
  public:
   // `parameters` are the names an expression may use; `format_document` is the document that
@@ -100,6 +224,10 @@ class YamlReader {
   std::string text(const Located& value, const std::string& what) const {
     if (!value.node.IsScalar())
       fail(value, what + " must be a single value", "give a name or a number, not a list or mapping");
+    // A NUL ("\0" in double quotes) would silently cut a file path or a name short at the C API.
+    if (const std::size_t nul = value.node.Scalar().find('\0'); nul != std::string::npos)
+      fail(value, what + " contains a NUL character (\\0) after '" + value.node.Scalar().substr(0, nul) + "'",
+           "remove the \\0: names and file paths cannot hold a NUL");
     return value.node.Scalar();
   }
 
@@ -109,12 +237,30 @@ class YamlReader {
     if (!value.node.IsScalar())
       fail(value, what + " must be a number or an expression",
            "give a number such as 0.01, or an expression such as 2*r");
-    const std::string& expression = value.node.Scalar();
+    try {
+      return evaluate(value.node.Scalar(), what);
+    } catch (const InputError& error) {
+      fail(value, error.problem(), error.fix());
+    }
+  }
+
+  // The value of a number or a muparser expression of the parameters, as in a file's numeric
+  // field; throws InputError without a place (number() adds the file position, --set the option).
+  double evaluate(const std::string& expression, const std::string& what) const {
     static const std::set<std::string> non_finite{".nan",  ".NaN",  ".NAN",  ".inf",  ".Inf",
                                                   ".INF",  "-.inf", "-.Inf", "-.INF", "+.inf",
                                                   "+.Inf", "+.INF", "nan",   "inf",   "-inf"};
     if (non_finite.count(expression))
-      fail(value, what + " is not finite ('" + expression + "')", "give a finite number");
+      throw InputError("", what + " is not finite ('" + expression + "')", "give a finite number");
+    if (decimal_comma(expression) != std::string::npos) {
+      std::string with_points = expression;
+      for (std::size_t at; (at = decimal_comma(with_points)) != std::string::npos;)
+        with_points[at] = '.';
+      throw InputError("", what + ": '" + expression + "' has a comma outside a function's arguments",
+                       with_points +
+                           "? The decimal separator is a point; a comma only separates a "
+                           "function's arguments, as in min(a, b)");
+    }
     double result = 0;
     char* end = nullptr;
     const double direct = std::strtod(expression.c_str(), &end);
@@ -137,14 +283,15 @@ class YamlReader {
         std::string message = error.GetMsg();
         while (!message.empty() && (message.back() == '.' || message.back() == ' '))
           message.pop_back();
-        fail(value, what + ": cannot evaluate '" + expression + "': " + message,
-             !guess.empty()
-                 ? "did you mean the parameter '" + guess + "'?"
-                 : "use numbers, the parameters defined above, + - * / ^ and functions such as sqrt, sin");
+        throw InputError(
+            "", what + ": cannot evaluate '" + expression + "': " + message,
+            !guess.empty()
+                ? "did you mean the parameter '" + guess + "'?"
+                : "use numbers, the parameters defined above, + - * / ^ and functions such as sqrt, sin");
       }
     }
     if (!std::isfinite(result))
-      fail(value, what + " is not finite ('" + expression + "')", "give a finite number");
+      throw InputError("", what + " is not finite ('" + expression + "')", "give a finite number");
     return result;
   }
 

@@ -1,6 +1,6 @@
 # expect: but it is only
 # expect-line: 20
-# expect-column: 11
+# expect-column: 23
 cmfm_model: 1
 parameters:
   L: 1.0

@@ -1,6 +1,6 @@
 # expect: intersects itself
 # expect-line: 20
-# expect-column: 11
+# expect-column: 47
 cmfm_model: 1
 parameters:
   L: 1.0

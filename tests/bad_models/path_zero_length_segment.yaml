@@ -1,6 +1,6 @@
 # expect: has zero length
 # expect-line: 20
-# expect-column: 11
+# expect-column: 34
 cmfm_model: 1
 parameters:
   L: 1.0

@@ -1,0 +1,24 @@
+# expect: less than half the tube's outer diameter
+# expect-line: 21
+# expect-column: 23
+# A bend radius of 4 mm on a tube of outer diameter 10 mm: the inner wall cannot be bent.
+cmfm_model: 1
+parameters:
+  L: 1.0
+  D: 10e-3
+  t: 1e-3
+materials:
+  steel: {E: 200e9, nu: 0.3, density: 7800}
+sections:
+  pipe: {outer_diameter: D, wall: t}
+fluids:
+  water: {density: 1000, pressure: 0}
+tubes:
+  pipe:
+    section: pipe
+    material: steel
+    fluid: water
+    path: [[0, 0, 0], [L, 0, 0], [L, L, 0]]
+    bend_radius: 4e-3
+    max_element_length: L/20
+    ends: {inlet: fixed, outlet: fixed}

@@ -1,0 +1,23 @@
+# expect: 0.25? The decimal separator is a point
+# expect-line: 7
+# expect-column: 6
+# A decimal comma in quotes: muparser would read '0,25' as two results and take 25.
+cmfm_model: 1
+parameters:
+  L: "0,25"
+  D: 10e-3
+  t: 1e-3
+materials:
+  steel: {E: 200e9, nu: 0.3, density: 7800}
+sections:
+  pipe: {outer_diameter: D, wall: t}
+fluids:
+  water: {density: 1000, pressure: 0}
+tubes:
+  pipe:
+    section: pipe
+    material: steel
+    fluid: water
+    path: [[0, 0, 0], [L, 0, 0]]
+    max_element_length: L/20
+    ends: {inlet: fixed, outlet: fixed}

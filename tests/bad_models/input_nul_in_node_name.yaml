@@ -1,0 +1,25 @@
+# expect: contains a NUL character
+# expect-line: 25
+# expect-column: 3
+# A NUL in the name of a node.
+cmfm_model: 1
+parameters:
+  L: 1.0
+  D: 10e-3
+  t: 1e-3
+materials:
+  steel: {E: 200e9, nu: 0.3, density: 7800}
+sections:
+  pipe: {outer_diameter: D, wall: t}
+fluids:
+  water: {density: 1000, pressure: 0}
+tubes:
+  pipe:
+    section: pipe
+    material: steel
+    fluid: water
+    path: [[0, 0, 0], [L, 0, 0]]
+    max_element_length: L/20
+    ends: {inlet: fixed, outlet: fixed}
+nodes:
+  "n\0ode": [0, 0, 1]
