@@ -144,8 +144,8 @@ TEST(ModelInput, LineEndingsAndEmptyText) {
     if (c == '\n')
       c = '\r';
   EXPECT_EQ(refusal(cr).substr(0, 11), "m.yaml:3:6 ");  // line 3 as with LF
-  EXPECT_EQ(refusal("").substr(0, 29), "m.yaml:1:1 the file is empty");
-  EXPECT_EQ(refusal("\r\r# c\r").substr(0, 29), "m.yaml:1:1 the file is empty");
+  EXPECT_EQ(refusal("").substr(0, 28), "m.yaml:1:1 the file is empty");
+  EXPECT_EQ(refusal("\r\r# c\r").substr(0, 28), "m.yaml:1:1 the file is empty");
 }
 
 TEST(ModelInput, NulInAReferenceIsRefused) {
