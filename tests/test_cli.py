@@ -495,6 +495,7 @@ tubes:
     fluid: water
     path: [[0.1, 0, 0], [0.1, 0, 0.1]]
     max_element_length: 0.01
+    flow_fraction: 0  # a dead leg: the main tube's flow passes the tee (flow continuity)
     ends: {inlet: main.tee, outlet: fixed}
 """
 

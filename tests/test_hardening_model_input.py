@@ -295,17 +295,17 @@ def test_set_sees_only_the_parameters_above_it(cmfm):
     assert status == 2 and err.startswith("error: --set L=50*D: ") and "defined above 'L'" in err, err
 
 
-@pytest.mark.parametrize("value, expected", [
-    ("half", "cannot evaluate 'half'"),
-    ("0,5", "0.5?"),
-    ("1/0", "not finite"),
-    ("Dd*2", "did you mean the parameter 'D'"),
-    ("", "gives no value"),
+@pytest.mark.parametrize("setting, expected", [
+    ("L=half", "cannot evaluate 'half'"),
+    ("L=0,5", "0.5?"),
+    ("L=1/0", "not finite"),
+    ("D=Ll/50", "did you mean the parameter 'L'"),  # D sees L, defined above it
+    ("L=", "gives no value"),
 ])
-def test_bad_set_expression_names_the_option(cmfm, value, expected):
-    status, out, err = run(cmfm, "check", EXAMPLE, "--set", f"L={value}")
+def test_bad_set_expression_names_the_option(cmfm, setting, expected):
+    status, out, err = run(cmfm, "check", EXAMPLE, "--set", setting)
     assert status == 2 and out == "", err
     first = err.splitlines()[0]
-    assert first.startswith(f"error: --set L={value}: "), first
+    assert first.startswith(f"error: --set {setting}: "), first
     assert expected in first, first
     assert ".yaml:" not in first, first

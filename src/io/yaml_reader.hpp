@@ -91,9 +91,11 @@ inline YAML::Node load_one_document(const std::string& text, const std::string& 
     }
     begin = end + 1;
   }
-  std::vector<YAML::Node> documents;
+  // The scan above leaves one document; YAML::Load reads it (YAML::LoadAll could say so too, but
+  // yaml-cpp 0.7's LoadAll loops without end on some garbage that Load refuses).
+  YAML::Node document;
   try {
-    documents = YAML::LoadAll(text);
+    document = YAML::Load(text);
   } catch (const YAML::ParserException& error) {
     throw ModelFileError(
         {file, error.mark.line + 1, error.mark.column + 1}, "YAML syntax error: " + error.msg,
@@ -102,13 +104,7 @@ inline YAML::Node load_one_document(const std::string& text, const std::string& 
     throw ModelFileError({file, std::max(1, error.mark.line + 1), std::max(1, error.mark.column + 1)},
                          "YAML error: " + error.msg, "fix the syntax");
   }
-  if (documents.size() > 1) {  // a case the line scan above does not know; YAML gives its place
-    const YAML::Mark mark = documents[1].Mark();
-    throw ModelFileError({file, std::max(1, mark.line + 1), std::max(1, mark.column + 1)},
-                         "the file holds more than one YAML document",
-                         "keep one document per file; a model combines files with 'include:'");
-  }
-  if (documents.empty() || !documents.front().IsDefined() || documents.front().IsNull()) {
+  if (!document.IsDefined() || document.IsNull()) {
     bool blank = true;
     std::istringstream lines(text);
     for (std::string line; blank && std::getline(lines, line);) {
@@ -119,7 +115,7 @@ inline YAML::Node load_one_document(const std::string& text, const std::string& 
     throw ModelFileError({file, 1, 1}, blank ? "the file is empty" : "the file's YAML is a null value",
                          start_hint);
   }
-  return documents.front();
+  return document;
 }
 
 // Offset of the first comma of `expression` that is not inside a function call's argument list
