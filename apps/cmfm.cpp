@@ -357,7 +357,7 @@ int run_program(int argc, char** argv) {
                  error.fix().c_str());
     return kExitBadInput;
   } catch (const cmfm::InputError& error) {
-    if (cli::print_command_line_error(error))
+    if (cli::print_command_line_error(error))  // an option, a --set value, an output path
       return kExitBadInput;
     // Library errors name an entity ("node 'n3'"): point at the node's definition when known.
     const std::string& entity = error.where();

@@ -145,7 +145,7 @@ def test_set_unknown_parameter(cmfm):
 
 def test_set_not_a_number(cmfm):
     status, out, err = run(cmfm, "check", EXAMPLE, "--set", "L=half")
-    assert status == 2 and out == "" and "not a finite number" in err, err
+    assert status == 2 and out == "" and "error: --set L=half: parameter 'L': cannot evaluate 'half'" in err, err
 
 
 def test_missing_model_file(cmfm, tmp_path):
@@ -496,6 +496,7 @@ tubes:
     fluid: water
     path: [[0.1, 0, 0], [0.1, 0, 0.1]]
     max_element_length: 0.01
+    flow_fraction: 0  # a dead leg: the main tube's flow passes the tee (flow continuity)
     ends: {inlet: main.tee, outlet: fixed}
 """
 
