@@ -58,18 +58,6 @@ class BodyIndex {
   std::vector<std::string> names_;
 };
 
-// Adds a two-point element (stiffness or damping) between bodies i and j (-1: floor).
-void add_between(Eigen::MatrixXd& matrix, Eigen::Index i, Eigen::Index j, double value) {
-  if (i >= 0)
-    matrix(i, i) += value;
-  if (j >= 0)
-    matrix(j, j) += value;
-  if (i >= 0 && j >= 0) {
-    matrix(i, j) -= value;
-    matrix(j, i) -= value;
-  }
-}
-
 void check_unique(const std::vector<std::string>& names, const std::string& what) {
   std::set<std::string> seen;
   for (const auto& name : names) {
@@ -78,6 +66,44 @@ void check_unique(const std::vector<std::string>& names, const std::string& what
                        "give every input and output its own name");
     }
   }
+}
+
+// A spanning tree of the springs with stiffness, grown from the floor (breadth first, in the order
+// the springs are listed): each body's parent (-1: the floor) and the paths x = path q, path(i, j) = 1
+// when body j's spring lies on the way from the floor to body i. A body the tree does not reach
+// (path(i, i) = 0) floats.
+struct SpringTree {
+  std::vector<Eigen::Index> parent;
+  Eigen::MatrixXd path;
+};
+
+SpringTree spring_tree(const LumpedModel& model, const BodyIndex& body_index) {
+  const Eigen::Index n = static_cast<Eigen::Index>(model.bodies.size());
+  SpringTree tree{std::vector<Eigen::Index>(static_cast<std::size_t>(n), -1), Eigen::MatrixXd::Zero(n, n)};
+  std::vector<bool> reached(static_cast<std::size_t>(n), false);
+  std::vector<Eigen::Index> frontier{-1};  // the floor
+  while (!frontier.empty()) {
+    std::vector<Eigen::Index> next;
+    for (const Eigen::Index from : frontier) {
+      for (const auto& spring : model.springs) {
+        if (!(spring.stiffness > 0.0))
+          continue;
+        const Eigen::Index i = body_index(spring.first, "", true), j = body_index(spring.second, "", true);
+        for (const auto& [near, far] : {std::pair{i, j}, std::pair{j, i}}) {
+          if (near != from || far < 0 || reached[static_cast<std::size_t>(far)])
+            continue;
+          reached[static_cast<std::size_t>(far)] = true;
+          tree.parent[static_cast<std::size_t>(far)] = from;
+          if (from >= 0)
+            tree.path.row(far) = tree.path.row(from);
+          tree.path(far, far) = 1.0;
+          next.push_back(far);
+        }
+      }
+    }
+    frontier = std::move(next);
+  }
+  return tree;
 }
 
 }  // namespace
@@ -91,7 +117,6 @@ NamedSystem build_lumped_plant(const LumpedModel& model) {
   for (Eigen::Index i = 0; i < n; ++i)
     mass(i) = model.bodies[static_cast<std::size_t>(i)].mass;
 
-  Eigen::MatrixXd stiffness = Eigen::MatrixXd::Zero(n, n), damping = Eigen::MatrixXd::Zero(n, n);
   for (const auto& spring : model.springs) {
     const std::string where = "spring " + spring.first + " - " + spring.second;
     const Eigen::Index i = body_index(spring.first, where, true), j = body_index(spring.second, where, true);
@@ -99,18 +124,16 @@ NamedSystem build_lumped_plant(const LumpedModel& model) {
       throw InputError(where, "the spring connects a body to itself", "connect two different bodies");
     check_finite_non_negative(spring.stiffness, where, "stiffness [N/m]");
     check_finite_non_negative(spring.damping, where, "damping [N s/m]");
-    add_between(stiffness, i, j, spring.stiffness);
-    add_between(damping, i, j, spring.damping);
   }
-  // Every body must be held: a singular K is a floating body (a rigid-body mode at 0 Hz).
-  const Eigen::FullPivLU<Eigen::MatrixXd> lu(stiffness);
-  if (lu.rank() < n) {
-    const Eigen::MatrixXd free_motion = lu.kernel();
-    std::vector<std::string> floating;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      if (free_motion.row(i).norm() > 1e-9 * free_motion.norm())
-        floating.push_back(model.bodies[static_cast<std::size_t>(i)].name);
-    }
+  // Every body must be held by springs with stiffness (else K is singular: a rigid-body mode at 0 Hz):
+  // the spring tree then reaches it from the floor.
+  const SpringTree tree = spring_tree(model, body_index);
+  std::vector<std::string> floating;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (tree.path(i, i) == 0.0)
+      floating.push_back(model.bodies[static_cast<std::size_t>(i)].name);
+  }
+  if (!floating.empty()) {
     throw InputError("lumped plant",
                      "the bodies " + detail::join(floating) + " can move without deforming a spring",
                      "connect them to the floor through a spring with a stiffness > 0");
@@ -137,18 +160,43 @@ NamedSystem build_lumped_plant(const LumpedModel& model) {
     poles += force.actuator_pole_hz ? 1 : 0;
   }
 
-  // x'' = M^-1 (-K x - D x' + b F) - 1 a0; states [x; x'; actuator force states].
+  // Coordinates along a spanning tree of the springs (thesis Fig. 3.4 draws them so): q_i = x_i -
+  // x_parent(i), the elongation of the spring that holds body i to its parent (the floor or a body).
+  // In floor-relative coordinates x every body moves with -y0 above its suspension frequency, and a
+  // relative displacement x_tube - x_casing is a difference of two nearly equal states: with m1 = 1e9
+  // kg (Table 3.1 otherwise) the passive attenuation came out -136.5 dB against the exact -187.5 dB.
+  // In q that displacement is a state, a0 drives only the bodies held by the floor, and no entry of
+  // A is a difference of large numbers (the path sums below are exact integers).
+  const Eigen::MatrixXd& path = tree.path;  // x = path q
+  Eigen::MatrixXd stiffness_on_q = Eigen::MatrixXd::Zero(n, n), damping_on_q = Eigen::MatrixXd::Zero(n, n);
+  for (const auto& spring : model.springs) {
+    const Eigen::Index i = body_index(spring.first, "", true), j = body_index(spring.second, "", true);
+    // The elongation x_i - x_j in q; the spring pulls i by -k (x_i - x_j) and j by +k (x_i - x_j).
+    Eigen::RowVectorXd elongation = Eigen::RowVectorXd::Zero(n);
+    Eigen::VectorXd pulled = Eigen::VectorXd::Zero(n);
+    if (i >= 0) {
+      elongation += path.row(i);
+      pulled(i) = 1.0;
+    }
+    if (j >= 0) {
+      elongation -= path.row(j);
+      pulled(j) = -1.0;
+    }
+    stiffness_on_q += spring.stiffness * pulled * elongation;
+    damping_on_q += spring.damping * pulled * elongation;
+  }
+
+  // Absolute accelerations y'' = M^-1 (-K x - D x' + b F) (M y'' needs no a0: it is M x'' + M 1 a0),
+  // as rows on the states [q; q'; actuator force states] and on the inputs [a0, forces...].
   const Eigen::Index states = 2 * n + poles, inputs = 1 + static_cast<Eigen::Index>(model.forces.size());
   const Eigen::MatrixXd inverse_mass = mass.cwiseInverse().asDiagonal();
+  Eigen::MatrixXd acceleration_on_states = Eigen::MatrixXd::Zero(n, states);
+  Eigen::MatrixXd acceleration_on_inputs = Eigen::MatrixXd::Zero(n, inputs);
+  acceleration_on_states.leftCols(n) = -inverse_mass * stiffness_on_q;
+  acceleration_on_states.middleCols(n, n) = -inverse_mass * damping_on_q;
   StateSpaceModel plant;
   plant.A = Eigen::MatrixXd::Zero(states, states);
   plant.B = Eigen::MatrixXd::Zero(states, inputs);
-  plant.A.block(0, n, n, n).setIdentity();
-  plant.A.block(n, 0, n, n) = -inverse_mass * stiffness;
-  plant.A.block(n, n, n, n) = -inverse_mass * damping;
-  plant.B.block(n, 0, n, 1).setConstant(-1.0);
-  // The force's direct effect on the accelerations, for the accelerometer feedthrough.
-  Eigen::MatrixXd force_to_acceleration = Eigen::MatrixXd::Zero(n, inputs);
   Eigen::Index pole_state = 2 * n;
   for (std::size_t f = 0; f < model.forces.size(); ++f) {
     const auto& force = model.forces[f];
@@ -167,11 +215,23 @@ NamedSystem build_lumped_plant(const LumpedModel& model) {
       const double pole = 2 * M_PI * *force.actuator_pole_hz;
       plant.A(pole_state, pole_state) = -pole;
       plant.B(pole_state, column) = pole;
-      plant.A.block(n, pole_state, n, 1) = acceleration;
+      acceleration_on_states.col(pole_state) = acceleration;
       ++pole_state;
     } else {
-      plant.B.block(n, column, n, 1) = acceleration;
-      force_to_acceleration.col(column) = acceleration;
+      acceleration_on_inputs.col(column) = acceleration;
+    }
+  }
+  // q' = q'; q_i'' = y_i'' - y_parent'' (the floor's y0'' is the input a0).
+  plant.A.block(0, n, n, n).setIdentity();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Index up = tree.parent[static_cast<std::size_t>(i)];
+    plant.A.row(n + i) = acceleration_on_states.row(i);
+    plant.B.row(n + i) = acceleration_on_inputs.row(i);
+    if (up >= 0) {
+      plant.A.row(n + i) -= acceleration_on_states.row(up);
+      plant.B.row(n + i) -= acceleration_on_inputs.row(up);
+    } else {
+      plant.B(n + i, 0) = -1.0;
     }
   }
 
@@ -183,18 +243,17 @@ NamedSystem build_lumped_plant(const LumpedModel& model) {
     const std::string where = "output '" + output.name + "'";
     const Eigen::Index body = body_index(output.body, where, false);
     if (output.kind == LumpedOutput::Kind::acceleration) {
-      // y'' = x'' + a0: the body's row of the state equation, plus the floor acceleration.
-      plant.C.row(o) = plant.A.row(n + body);
-      plant.D.row(o) = force_to_acceleration.row(body);
-      plant.D(o, 0) = 0.0;  // -a0 from the relative frame and +a0 of the absolute acceleration cancel
+      plant.C.row(o) = acceleration_on_states.row(body);
+      plant.D.row(o) = acceleration_on_inputs.row(body);
     } else {
-      plant.C(o, body) = 1.0;
       const Eigen::Index reference = body_index(output.reference, where, true);
       if (reference == body)
         throw InputError(where, "the displacement is measured relative to the body itself",
                          "name another body");
+      // y_body - y_reference = x_body - x_reference: the q on the tree path between the two.
+      plant.C.row(o).head(n) = path.row(body);
       if (reference >= 0)
-        plant.C(o, reference) -= 1.0;
+        plant.C.row(o).head(n) -= path.row(reference);
     }
   }
   return NamedSystem{plant, input_names, output_names};

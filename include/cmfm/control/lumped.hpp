@@ -54,7 +54,11 @@ struct LumpedModel {
 };
 
 /// The plant as a NamedSystem: inputs [floor_input, forces...], outputs as listed; states
-/// [x; x'] then one state per actuator pole. Throws InputError (naming the body, spring, force or
+/// [q; q'] then one state per actuator pole, where q_i = y_i - y_parent(i) is the elongation of the
+/// spring that holds body i in a spanning tree of the springs with stiffness grown from the floor
+/// (in the order listed): relative displacements are then states or exact sums of states, which
+/// keeps their precision for extreme mass ratios (x = y - y0 loses it: a difference of nearly equal
+/// states). Throws InputError (naming the body, spring, force or
 /// output) for non-positive masses, negative stiffness or damping, unknown or repeated names, and
 /// for a body that no spring connects to the floor (it would float: the stiffness is singular).
 NamedSystem build_lumped_plant(const LumpedModel& model);
