@@ -56,12 +56,11 @@ Eigen::VectorXcd transmissibility(const ClosedStrategy& strategy, const std::str
 }
 
 // Runs FxLMS on the closed-loop plant and returns the adapted weights.
-std::vector<double> adapt_weights(const NamedSystem& system, const FeedforwardSpec& path,
-                                  const std::string& where) {
+std::vector<double> adapt_weights(const NamedSystem& system, const FeedforwardSpec& path) {
   const FxlmsRun& run = *path.adapt;
   const double sample_time = path.basis.front().sample_time();
   if (!(sample_time > 0.0))
-    throw InputError(where, "the feed-forward basis is not discrete", "give a sample rate for the IIR basis");
+    throw InputError("", "the feed-forward basis is not discrete", "give a sample rate for the IIR basis");
   // The plant seen by the algorithm: inputs [reference, actuator], output the error sensor.
   StateSpaceModel continuous;
   const Eigen::Index reference = system.input(path.reference), actuator = system.input(path.actuated);
@@ -111,6 +110,21 @@ std::vector<double> adapt_weights(const NamedSystem& system, const FeedforwardSp
   return std::vector<double>(mean.data(), mean.data() + mean.size());
 }
 
+// Runs `call` for strategy `s` (or its loop or path `index`): an InputError from it becomes a
+// StrategyError that says where, with the strategy's (and the loop's or path's) name in front.
+template <typename Call>
+auto in_strategy(std::size_t s, StrategyError::Part part, std::size_t index, const std::string& where,
+                 Call&& call) -> decltype(call()) {
+  try {
+    return call();
+  } catch (const StrategyError&) {
+    throw;
+  } catch (const InputError& error) {
+    const std::string inner = error.where().empty() ? "" : ": " + error.where();
+    throw StrategyError(InputError(where + inner, error.problem(), error.fix()), s, part, index);
+  }
+}
+
 }  // namespace
 
 EvaluationResult evaluate(const EvaluationSpec& spec) {
@@ -124,61 +138,70 @@ EvaluationResult evaluate(const EvaluationSpec& spec) {
 
   std::vector<ClosedStrategy> closed;
   Eigen::VectorXcd all_poles(0);
-  for (const auto& strategy : spec.strategies) {
+  for (std::size_t s = 0; s < spec.strategies.size(); ++s) {
+    const StrategySpec& strategy = spec.strategies[s];
     const std::string where = "strategy '" + strategy.name + "'";
-    if (!strategy.reference.empty() && strategy.reference != unity_reference &&
-        !index.count(strategy.reference)) {
-      throw InputError(where, "the reference strategy '" + strategy.reference + "' does not exist",
-                       "name one of the strategies of the evaluation");
-    }
-    ClosedStrategy state;
-    state.result.name = strategy.name;
-    NamedSystem system = strategy.plant;
-    if (strategy.mount)
-      system = add_compliant_sensor_mount(system, *strategy.mount, strategy.mount_casing_input,
-                                          strategy.mount_sensor_output);
-    for (const auto& loop : strategy.loops) {
-      const std::string measured =
-          loop.noise.empty() ? loop.measured : add_measurement_noise(system, loop.measured, loop.noise);
-      LoopReport report;
-      report.label = loop.label;
-      report.margins = margins_of(loop_transfer(system, loop.controller, measured, loop.actuated));
-      system = close_loop(system, loop.controller, measured, loop.actuated);
-      report.stability = stability_of(system.model);
-      state.result.loops.push_back(report);
-    }
-    for (const auto& path : strategy.feedforward) {
-      if (path.continuous) {
-        system = add_feedforward(system, *path.continuous, path.reference, path.actuated, path.noise);
-        state.result.feedforward_weights.push_back({});
-        continue;
+    in_strategy(s, StrategyError::Part::strategy, 0, where, [&] {
+      if (!strategy.reference.empty() && strategy.reference != unity_reference &&
+          !index.count(strategy.reference)) {
+        throw InputError("", "the reference strategy '" + strategy.reference + "' does not exist",
+                         "name one of the strategies of the evaluation");
       }
-      FeedforwardSpec adapted = path;
-      if (!path.noise.empty()) {
-        // The reference noise enters only through C_FF (applied in the frequency domain): a
-        // zero input column gives it a name in the continuous system.
-        system.model.B.conservativeResize(Eigen::NoChange, system.model.inputs() + 1);
-        system.model.B.rightCols(1).setZero();
-        system.model.D.conservativeResize(Eigen::NoChange, system.model.D.cols() + 1);
-        system.model.D.rightCols(1).setZero();
-        system.input_names.push_back(path.noise);
+      ClosedStrategy state;
+      state.result.name = strategy.name;
+      NamedSystem system = strategy.plant;
+      if (strategy.mount)
+        system = add_compliant_sensor_mount(system, *strategy.mount, strategy.mount_casing_input,
+                                            strategy.mount_sensor_output);
+      for (std::size_t l = 0; l < strategy.loops.size(); ++l) {
+        const FeedbackLoopSpec& loop = strategy.loops[l];
+        in_strategy(s, StrategyError::Part::feedback, l, where + ", loop " + loop.label, [&] {
+          const std::string measured =
+              loop.noise.empty() ? loop.measured : add_measurement_noise(system, loop.measured, loop.noise);
+          LoopReport report;
+          report.label = loop.label;
+          report.margins = margins_of(loop_transfer(system, loop.controller, measured, loop.actuated));
+          system = close_loop(system, loop.controller, measured, loop.actuated);
+          report.stability = stability_of(system.model);
+          state.result.loops.push_back(report);
+        });
       }
-      if (path.adapt)
-        adapted.weights = adapt_weights(system, path, where + ", feed-forward " + path.label);
-      state.result.feedforward_weights.push_back(adapted.weights);
-      state.discrete.push_back(adapted);
-    }
-    state.system = system;
-    state.result.stability = stability_of(system.model);
-    const Eigen::VectorXcd p = poles(system.model);
-    for (Eigen::Index i = 0; i < p.size(); ++i) {
-      if (-p(i).real() <= 1e-9 * std::max(1.0, std::abs(p(i))))
-        state.result.critical_poles.push_back(p(i));
-    }
-    Eigen::VectorXcd merged(all_poles.size() + p.size());
-    merged << all_poles, p;
-    all_poles = merged;
-    closed.push_back(std::move(state));
+      for (std::size_t f = 0; f < strategy.feedforward.size(); ++f) {
+        const FeedforwardSpec& path = strategy.feedforward[f];
+        in_strategy(s, StrategyError::Part::feedforward, f, where + ", feed-forward " + path.label, [&] {
+          if (path.continuous) {
+            system = add_feedforward(system, *path.continuous, path.reference, path.actuated, path.noise);
+            state.result.feedforward_weights.push_back({});
+            return;
+          }
+          FeedforwardSpec adapted = path;
+          if (!path.noise.empty()) {
+            // The reference noise enters only through C_FF (applied in the frequency domain): a
+            // zero input column gives it a name in the continuous system.
+            system.model.B.conservativeResize(Eigen::NoChange, system.model.inputs() + 1);
+            system.model.B.rightCols(1).setZero();
+            system.model.D.conservativeResize(Eigen::NoChange, system.model.D.cols() + 1);
+            system.model.D.rightCols(1).setZero();
+            system.input_names.push_back(path.noise);
+          }
+          if (path.adapt)
+            adapted.weights = adapt_weights(system, path);
+          state.result.feedforward_weights.push_back(adapted.weights);
+          state.discrete.push_back(adapted);
+        });
+      }
+      state.system = system;
+      state.result.stability = stability_of(system.model);
+      const Eigen::VectorXcd p = poles(system.model);
+      for (Eigen::Index i = 0; i < p.size(); ++i) {
+        if (-p(i).real() <= 1e-9 * std::max(1.0, std::abs(p(i))))
+          state.result.critical_poles.push_back(p(i));
+      }
+      Eigen::VectorXcd merged(all_poles.size() + p.size());
+      merged << all_poles, p;
+      all_poles = merged;
+      closed.push_back(std::move(state));
+    });
   }
 
   // One grid for all: the ROI, the demodulation bands and every strategy's resonances resolved.
@@ -204,7 +227,8 @@ EvaluationResult evaluate(const EvaluationSpec& spec) {
     out.frequencies_hz = grid;
     if (out.stability == Stability::unstable)
       continue;  // no transmissibility, no attenuation: the loop is unstable
-    out.transmissibility = transmissibility(closed[s], spec.input, spec.output, grid);
+    in_strategy(s, StrategyError::Part::strategy, 0, "strategy '" + out.name + "'",
+                [&] { out.transmissibility = transmissibility(closed[s], spec.input, spec.output, grid); });
     Eigen::Index largest = 0;
     out.transmissibility.cwiseAbs().maxCoeff(&largest);
     out.peak_db = magnitude_db(out.transmissibility(largest));
@@ -215,65 +239,68 @@ EvaluationResult evaluate(const EvaluationSpec& spec) {
     StrategyResult& out = closed[s].result;
     if (out.stability == Stability::unstable)
       continue;
-    const bool own_roi = strategy.roi_high_hz > strategy.roi_low_hz;
-    const double roi_low = own_roi ? strategy.roi_low_hz : spec.roi_low_hz;
-    const double roi_high = own_roi ? strategy.roi_high_hz : spec.roi_high_hz;
-    if (strategy.reference == unity_reference) {
-      out.attenuation =
-          attenuation(grid, out.transmissibility, Eigen::VectorXcd::Ones(out.transmissibility.size()),
-                      strategy.actuation_hz, roi_low, roi_high);
-    } else if (!strategy.reference.empty()) {
-      const StrategyResult& reference = closed[index.at(strategy.reference)].result;
-      if (reference.stability != Stability::unstable)
-        out.attenuation = attenuation(grid, out.transmissibility, reference.transmissibility,
-                                      strategy.actuation_hz, roi_low, roi_high);
-    }
-    if (spec.error) {
-      std::vector<double> weight(grid.size());
-      for (std::size_t k = 0; k < grid.size(); ++k)
-        weight[k] = spec.error->filter_weight_squared(grid[k], strategy.actuation_hz);
-      out.cumulative_mean_square =
-          cumulative_mean_square(grid, out.transmissibility, weight, result.spectrum_psd);
-      out.rms_filtered_output = std::sqrt(out.cumulative_mean_square.back());
-      if (spec.error->actuation_amplitude > 0.0) {
-        out.rms_phase_error_rad =
-            2.0 * *out.rms_filtered_output / spec.error->actuation_amplitude;  // Eq. 3.7
-        if (spec.error->flow_sensitivity_s_per_kg_s)
-          out.rms_flow_error_kg_s = *out.rms_phase_error_rad / (2 * M_PI * strategy.actuation_hz *
-                                                                *spec.error->flow_sensitivity_s_per_kg_s);
+    in_strategy(s, StrategyError::Part::strategy, 0, "strategy '" + out.name + "'", [&] {
+      const bool own_roi = strategy.roi_high_hz > strategy.roi_low_hz;
+      const double roi_low = own_roi ? strategy.roi_low_hz : spec.roi_low_hz;
+      const double roi_high = own_roi ? strategy.roi_high_hz : spec.roi_high_hz;
+      if (strategy.reference == unity_reference) {
+        out.attenuation =
+            attenuation(grid, out.transmissibility, Eigen::VectorXcd::Ones(out.transmissibility.size()),
+                        strategy.actuation_hz, roi_low, roi_high);
+      } else if (!strategy.reference.empty()) {
+        const StrategyResult& reference = closed[index.at(strategy.reference)].result;
+        if (reference.stability != Stability::unstable)
+          out.attenuation = attenuation(grid, out.transmissibility, reference.transmissibility,
+                                        strategy.actuation_hz, roi_low, roi_high);
       }
-    }
-    if (spec.noise) {
-      for (const auto& noise : spec.noise->inputs) {
-        if (std::find(closed[s].system.input_names.begin(), closed[s].system.input_names.end(), noise) ==
-            closed[s].system.input_names.end())
-          continue;  // this strategy has no such sensor
-        NoiseReport report;
-        report.input = noise;
-        report.gain_to_output =
-            std::abs(transmissibility(closed[s], noise, spec.noise->output, {strategy.actuation_hz})(0));
-        if (!spec.noise->acceleration_output.empty())
-          report.gain_to_acceleration = std::abs(transmissibility(
-              closed[s], noise, spec.noise->acceleration_output, {strategy.actuation_hz})(0));
-        report.allowed_noise = spec.noise->displacement_noise / report.gain_to_output;
-        out.noise.push_back(report);
-      }
-    }
-    if (!spec.singular_value_inputs.empty()) {
-      std::vector<Eigen::MatrixXcd> matrices(
-          grid.size(), Eigen::MatrixXcd::Zero(static_cast<Eigen::Index>(spec.singular_value_outputs.size()),
-                                              static_cast<Eigen::Index>(spec.singular_value_inputs.size())));
-      for (std::size_t o = 0; o < spec.singular_value_outputs.size(); ++o) {
-        for (std::size_t i = 0; i < spec.singular_value_inputs.size(); ++i) {
-          const Eigen::VectorXcd values = transmissibility(closed[s], spec.singular_value_inputs[i],
-                                                           spec.singular_value_outputs[o], grid);
-          for (std::size_t k = 0; k < grid.size(); ++k)
-            matrices[k](static_cast<Eigen::Index>(o), static_cast<Eigen::Index>(i)) =
-                values(static_cast<Eigen::Index>(k));
+      if (spec.error) {
+        std::vector<double> weight(grid.size());
+        for (std::size_t k = 0; k < grid.size(); ++k)
+          weight[k] = spec.error->filter_weight_squared(grid[k], strategy.actuation_hz);
+        out.cumulative_mean_square =
+            cumulative_mean_square(grid, out.transmissibility, weight, result.spectrum_psd);
+        out.rms_filtered_output = std::sqrt(out.cumulative_mean_square.back());
+        if (spec.error->actuation_amplitude > 0.0) {
+          out.rms_phase_error_rad =
+              2.0 * *out.rms_filtered_output / spec.error->actuation_amplitude;  // Eq. 3.7
+          if (spec.error->flow_sensitivity_s_per_kg_s)
+            out.rms_flow_error_kg_s = *out.rms_phase_error_rad / (2 * M_PI * strategy.actuation_hz *
+                                                                  *spec.error->flow_sensitivity_s_per_kg_s);
         }
       }
-      out.largest_singular_value = largest_singular_values(matrices);
-    }
+      if (spec.noise) {
+        for (const auto& noise : spec.noise->inputs) {
+          if (std::find(closed[s].system.input_names.begin(), closed[s].system.input_names.end(), noise) ==
+              closed[s].system.input_names.end())
+            continue;  // this strategy has no such sensor
+          NoiseReport report;
+          report.input = noise;
+          report.gain_to_output =
+              std::abs(transmissibility(closed[s], noise, spec.noise->output, {strategy.actuation_hz})(0));
+          if (!spec.noise->acceleration_output.empty())
+            report.gain_to_acceleration = std::abs(transmissibility(
+                closed[s], noise, spec.noise->acceleration_output, {strategy.actuation_hz})(0));
+          report.allowed_noise = spec.noise->displacement_noise / report.gain_to_output;
+          out.noise.push_back(report);
+        }
+      }
+      if (!spec.singular_value_inputs.empty()) {
+        std::vector<Eigen::MatrixXcd> matrices(
+            grid.size(),
+            Eigen::MatrixXcd::Zero(static_cast<Eigen::Index>(spec.singular_value_outputs.size()),
+                                   static_cast<Eigen::Index>(spec.singular_value_inputs.size())));
+        for (std::size_t o = 0; o < spec.singular_value_outputs.size(); ++o) {
+          for (std::size_t i = 0; i < spec.singular_value_inputs.size(); ++i) {
+            const Eigen::VectorXcd values = transmissibility(closed[s], spec.singular_value_inputs[i],
+                                                             spec.singular_value_outputs[o], grid);
+            for (std::size_t k = 0; k < grid.size(); ++k)
+              matrices[k](static_cast<Eigen::Index>(o), static_cast<Eigen::Index>(i)) =
+                  values(static_cast<Eigen::Index>(k));
+          }
+        }
+        out.largest_singular_value = largest_singular_values(matrices);
+      }
+    });
   }
   // RMS relative to the reference: its own, or that of the unfiltered input (T = 1) for unity.
   if (spec.error) {

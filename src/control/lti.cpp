@@ -276,11 +276,15 @@ StateSpaceModel feedback(const StateSpaceModel& plant, const StateSpaceModel& co
   // y = C x + D (r + sigma (Ck xk + Dk y))  =>  (I - sigma D Dk) y = C x + sigma D Ck xk + D r.
   const Eigen::MatrixXd loop = Eigen::MatrixXd::Identity(p, p) - sigma * plant.D * controller.D;
   const Eigen::PartialPivLU<Eigen::MatrixXd> loop_lu(loop);
-  if (p > 0 && !(loop_lu.rcond() > 1e-12)) {
+  // Singular relative to the terms it is the difference of (1 and D Dk): the LU's own rcond is 1
+  // for any non-zero 1 x 1 matrix, and a round-off residue 1 - 1 = 2e-16 would pass it.
+  const double smallest = p > 0 ? Eigen::JacobiSVD<Eigen::MatrixXd>(loop).singularValues()(p - 1) : 1.0;
+  const double terms = 1.0 + (plant.D * controller.D).norm();
+  if (p > 0 && !(smallest > 1e-12 * terms)) {
     throw InputError("feedback",
                      "the loop is not well posed: I " + std::string(sigma < 0 ? "+" : "-") +
-                         " D_plant D_controller is singular (reciprocal condition " +
-                         format_number(loop_lu.rcond()) + ")",
+                         " D_plant D_controller is singular (smallest singular value " +
+                         format_number(smallest) + " against terms of size " + format_number(terms) + ")",
                      "remove the direct feedthrough of the plant or of the controller");
   }
   Eigen::MatrixXd output_on_states(p, n + nk);
@@ -318,6 +322,12 @@ namespace {
 // A is balanced first (detail::balancing, exact powers of two): lumped models with masses 1e4
 // apart otherwise lose digits near sharp resonances. Then G(x) = (C S) (x I - A_b)^-1 (S^-1 B) + D
 // with A_b = S^-1 A S.
+// The solve is backward stable in the norm of A only: a state far smaller than the others (the
+// tube's displacement on a 1e9 kg casing, 1e-10 of the casing's) comes out with an error of
+// eps |x|, not eps |x_i|. One step of iterative refinement with the residual of the original
+// x I - A (Skeel, "Iterative refinement implies numerical stability for Gaussian elimination",
+// Math. Comp. 35, 1980) makes the solve stable entry by entry: the 2-mass passive attenuation with
+// m1 = 1e15 kg then agrees with the closed form to 1e-12 dB instead of 4.5 dB.
 class HessenbergResponse {
  public:
   explicit HessenbergResponse(const StateSpaceModel& model) : model_(model) {
@@ -328,18 +338,33 @@ class HessenbergResponse {
     const Eigen::HessenbergDecomposition<Eigen::MatrixXd> decomposition(balanced);
     hessenberg_ = decomposition.matrixH();
     const Eigen::MatrixXd q = decomposition.matrixQ();
-    input_ = (q.transpose() * scale.cwiseInverse().asDiagonal() * model.B).cast<Complex>();
-    output_ = (model.C * scale.asDiagonal() * q).cast<Complex>();
+    to_hessenberg_ = (q.transpose() * scale.cwiseInverse().asDiagonal()).cast<Complex>();
+    from_hessenberg_ = (scale.asDiagonal() * q).cast<Complex>();
+    a_ = model.A.cast<Complex>();
+    b_ = model.B.cast<Complex>();
+    c_ = model.C.cast<Complex>();
   }
 
   Eigen::MatrixXcd at(Complex x) {
     Eigen::MatrixXcd result = model_.D.cast<Complex>();
-    const Eigen::Index n = hessenberg_.rows();
-    if (n == 0)
+    if (hessenberg_.rows() == 0)
       return result;
+    state_ = solve(x, b_);
+    // The residual B - (x I - A) X in the original coordinates, and one correction.
+    residual_ = b_ - x * state_;
+    residual_.noalias() += a_ * state_;
+    state_ += solve(x, residual_);
+    result.noalias() += c_ * state_;
+    return result;
+  }
+
+ private:
+  // (x I - A)^-1 rhs through the Hessenberg form.
+  Eigen::MatrixXcd solve(Complex x, const Eigen::MatrixXcd& rhs) {
+    const Eigen::Index n = hessenberg_.rows();
     matrix_ = -hessenberg_.cast<Complex>();
     matrix_.diagonal().array() += x;
-    solution_ = input_;
+    solution_.noalias() = to_hessenberg_ * rhs;
     for (Eigen::Index k = 0; k + 1 < n; ++k) {
       if (std::abs(matrix_(k + 1, k)) > std::abs(matrix_(k, k))) {
         matrix_.row(k).tail(n - k).swap(matrix_.row(k + 1).tail(n - k));
@@ -350,14 +375,13 @@ class HessenbergResponse {
       solution_.row(k + 1) -= factor * solution_.row(k);
     }
     matrix_.triangularView<Eigen::Upper>().solveInPlace(solution_);
-    result.noalias() += output_ * solution_;
-    return result;
+    return from_hessenberg_ * solution_;
   }
 
- private:
   const StateSpaceModel& model_;
   Eigen::MatrixXd hessenberg_;
-  Eigen::MatrixXcd input_, output_, matrix_, solution_;
+  Eigen::MatrixXcd to_hessenberg_, from_hessenberg_, a_, b_, c_;
+  Eigen::MatrixXcd matrix_, solution_, state_, residual_;
 };
 
 }  // namespace
@@ -382,11 +406,23 @@ std::vector<Eigen::MatrixXcd> frequency_response(const StateSpaceModel& model,
   return out;
 }
 
+namespace {
+
+// S^-1 A S with the exact power-of-2 scaling of detail::balancing: the same eigenvalues, and the
+// eigensolver's backward error n eps |A_b| is relative to the balanced norm, which for lumped
+// models (omega^2 beside 1 in A) is orders of magnitude below |A|.
+Eigen::MatrixXd balanced(const Eigen::MatrixXd& a) {
+  const Eigen::VectorXd scale = detail::balancing(a);
+  return scale.cwiseInverse().asDiagonal() * a * scale.asDiagonal();
+}
+
+}  // namespace
+
 Eigen::VectorXcd poles(const StateSpaceModel& model) {
   validate(model, "poles");
   if (model.states() == 0)
     return Eigen::VectorXcd();
-  return Eigen::EigenSolver<Eigen::MatrixXd>(model.A, false).eigenvalues();
+  return Eigen::EigenSolver<Eigen::MatrixXd>(balanced(model.A), false).eigenvalues();
 }
 
 bool is_stable(const StateSpaceModel& model, double tolerance) {
@@ -403,6 +439,49 @@ bool is_stable(const StateSpaceModel& model, double tolerance) {
   return true;
 }
 
+namespace {
+
+// The distance of a pole into the stable region, relative to its size (at least 1 rad/s or 1).
+double stability_margin(const StateSpaceModel& model, Complex pole) {
+  return model.is_discrete() ? 1.0 - std::abs(pole) : -pole.real() / std::max(1.0, std::abs(pole));
+}
+
+// Whether pole i of p is one of a cluster of k >= 2 poles that round-off has split from one
+// multiple pole on the boundary: their mean is on it (within the tolerance) and they lie within
+// |A_b|_F (n eps)^(1/k) of the mean, A_b the balanced A that poles() decomposes. The eigenvalues of
+// a k-fold defective eigenvalue move by O((|E| / |A|)^(1/k)) |A| under a perturbation E
+// (Wilkinson, The Algebraic Eigenvalue Problem, 1965, Sec. 2.11), and the QR algorithm's backward
+// error is |E| <= n eps |A_b|: the ideal feed-forward's double pole at 0 (Eq. 4.9) on the Ch. 4
+// stage comes out as +-4.6e-6i rad/s; split along the real axis by as much it is 10 times inside
+// the bound, 5.5e-5 rad/s there. Their mean, the trace of the cluster, is accurate to O(eps |A_b|).
+bool split_boundary_pole(const StateSpaceModel& model, const Eigen::VectorXcd& p, Eigen::Index i,
+                         double tolerance) {
+  const Eigen::Index n = p.size();
+  const double relative_error = static_cast<double>(n) * std::numeric_limits<double>::epsilon();
+  const double scale = balanced(model.A).norm();
+  std::vector<Eigen::Index> nearest(static_cast<std::size_t>(n));
+  for (Eigen::Index j = 0; j < n; ++j)
+    nearest[static_cast<std::size_t>(j)] = j;
+  std::sort(nearest.begin(), nearest.end(),
+            [&](Eigen::Index a, Eigen::Index b) { return std::abs(p[a] - p[i]) < std::abs(p[b] - p[i]); });
+  Complex sum = 0.0;
+  for (Eigen::Index k = 1; k <= n; ++k) {
+    sum += p[nearest[static_cast<std::size_t>(k - 1)]];
+    if (k < 2)
+      continue;
+    const Complex mean = sum / static_cast<double>(k);
+    double spread = 0.0;
+    for (Eigen::Index j = 0; j < k; ++j)
+      spread = std::max(spread, std::abs(p[nearest[static_cast<std::size_t>(j)]] - mean));
+    const double bound = scale * std::pow(relative_error, 1.0 / static_cast<double>(k));
+    if (spread <= bound && stability_margin(model, mean) >= -tolerance)
+      return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 Stability stability_of(const StateSpaceModel& model, double tolerance) {
   if (!(std::isfinite(tolerance) && tolerance >= 0.0)) {
     throw InputError("stability", "the tolerance " + format_number(tolerance) + " is not >= 0 and finite",
@@ -411,10 +490,8 @@ Stability stability_of(const StateSpaceModel& model, double tolerance) {
   const Eigen::VectorXcd p = poles(model);
   Stability result = Stability::stable;
   for (Eigen::Index i = 0; i < p.size(); ++i) {
-    // Distance into the stable region, relative to the pole's size (at least 1 rad/s or 1).
-    const double margin =
-        model.is_discrete() ? 1.0 - std::abs(p[i]) : -p[i].real() / std::max(1.0, std::abs(p[i]));
-    if (margin < -tolerance)
+    const double margin = stability_margin(model, p[i]);
+    if (margin < -tolerance && !split_boundary_pole(model, p, i, tolerance))
       return Stability::unstable;
     if (margin <= tolerance)
       result = Stability::marginal;
@@ -484,6 +561,7 @@ StabilityMargins margins_of(const StateSpaceModel& loop, const MarginOptions& op
       // A jump of Im L through a pole on the axis is not a crossover: require Im L ~ 0 there.
       if (at_root.real() < 0.0 && std::abs(at_root.imag()) <= 1e-6 * std::abs(at_root)) {
         const double margin_db = -20.0 * std::log10(std::abs(at_root));
+        out.phase_crossovers.push_back({f, margin_db});
         if (std::abs(margin_db) < std::abs(out.gain_margin_db)) {
           out.gain_margin_db = margin_db;
           out.gain_margin = 1.0 / std::abs(at_root);
@@ -494,9 +572,11 @@ StabilityMargins margins_of(const StateSpaceModel& loop, const MarginOptions& op
     // Gain crossover: |L| - 1 changes sign.
     if ((std::abs(here) > 1.0) != (std::abs(next) > 1.0)) {
       const double f = bisect_log(log_magnitude, grid[k], grid[k + 1]);
-      // The angle between L and -1: the phase change that would put the loop on the critical point.
-      const double margin = 180.0 - std::abs(std::arg(loop_at(f))) * 180.0 / M_PI;
-      if (margin < out.phase_margin_deg) {
+      // (angle L mod 360) - 180 (python-control's sign): the lag (> 0) or lead (< 0) that would put
+      // L on -1.
+      const double margin = std::fmod(std::arg(loop_at(f)) * 180.0 / M_PI + 360.0, 360.0) - 180.0;
+      out.gain_crossovers.push_back({f, margin});
+      if (std::abs(margin) < std::abs(out.phase_margin_deg)) {
         out.phase_margin_deg = margin;
         out.gain_crossover_hz = f;
       }

@@ -83,14 +83,16 @@ TEST(Loops, VirtualMassAndSkyhookGiveTheClosedLoopOfEq3_14) {
     EXPECT_NEAR(std::abs(at(channel(closed, "a0", "a1"), f) / expected - 1.0), 0.0, 1e-4) << f;
   }
   // L = -C1 Gpl ~ (Ka s + Kv) s / (m1 (s^2 + 2 zeta w1 s + w1^2)) crosses |L| = 1 near
-  // w = m1 w1^2 / Kv (10 Hz) with a phase lead of 90 + atan(Ka w / Kv) deg: 73 deg from -1.
+  // w = m1 w1^2 / Kv (10 Hz) with a phase lead of 90 + atan(Ka w / Kv) deg: 73 deg of further lead
+  // put it on -1, a signed phase margin of (angle L mod 360) - 180 = angle L - 180 = -73 deg.
   const StabilityMargins margins = margins_of(loop_transfer(plant, c1, "a1", "Fa"));
   ASSERT_TRUE(margins.gain_crossover_hz.has_value());
   const double wc = two_pi * *margins.gain_crossover_hz;
   const Complex sc(0, wc);
   const Complex loop = (ka * sc + kv) * sc / (m1 * (sc * sc + d1 / m1 * sc + k1 / m1));
   EXPECT_NEAR(std::abs(loop), 1.0, 1e-3);  // the tube's 1e-5 effect on Gpl, and the bisection's 1e-9
-  EXPECT_NEAR(margins.phase_margin_deg, 180.0 - std::abs(std::arg(loop)) * 180 / M_PI, 0.05);
+  ASSERT_GT(std::arg(loop), 0.0);
+  EXPECT_NEAR(margins.phase_margin_deg, std::arg(loop) * 180 / M_PI - 180.0, 0.05);
 }
 
 TEST(Loops, SensorNoiseSensitivityIsEq4_19) {

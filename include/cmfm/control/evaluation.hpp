@@ -21,6 +21,7 @@
 #include "cmfm/control/lumped.hpp"
 #include "cmfm/control/metrics.hpp"
 #include "cmfm/control/spectra.hpp"
+#include "cmfm/error.hpp"
 
 namespace cmfm::control {
 
@@ -144,8 +145,27 @@ struct EvaluationResult {
   std::vector<double> frequencies_hz;  ///< the common grid
 };
 
-/// Builds and evaluates every strategy. Throws InputError (naming the strategy) for unknown signal
-/// names or references, and NumericalError when an FxLMS adaptation diverges.
+/// An InputError raised while one strategy is built or evaluated (a loop that is not well posed, a
+/// frequency on a pole, an unknown signal): which strategy (its index in EvaluationSpec::strategies)
+/// and which of its feedback loops or feed-forward paths, so that the caller can point at its input.
+class StrategyError : public InputError {
+ public:
+  enum class Part { strategy, feedback, feedforward };
+  StrategyError(const InputError& error, std::size_t strategy, Part part, std::size_t index)
+      : InputError(error), strategy_(strategy), part_(part), index_(index) {}
+  std::size_t strategy() const noexcept { return strategy_; }
+  Part part() const noexcept { return part_; }
+  std::size_t index() const noexcept { return index_; }  ///< of the loop or path (Part::strategy: 0)
+
+ private:
+  std::size_t strategy_;
+  Part part_;
+  std::size_t index_;
+};
+
+/// Builds and evaluates every strategy. Throws InputError for no or repeated strategies,
+/// StrategyError (naming the strategy and the loop or path in its where()) for an error in one, and
+/// NumericalError when an FxLMS adaptation diverges.
 EvaluationResult evaluate(const EvaluationSpec& spec);
 
 }  // namespace cmfm::control

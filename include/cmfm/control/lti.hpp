@@ -115,21 +115,29 @@ struct MarginOptions {
   int points_per_decade = 200;
 };
 
-/// Gain and phase margins of a SISO loop transfer L (the closed loop is 1 / (1 + L)).
-/// With several crossovers the worst one is reported: the gain margin closest to 1 in dB and the
-/// smallest phase margin. A margin without a crossover is +inf and its frequency unset.
-/// The margins only say something about robustness when the closed loop is stable (is_stable of
-/// the feedback); they are computed either way.
+/// Gain and phase margins of a SISO loop transfer L (the closed loop is 1 / (1 + L)), signed as
+/// python-control's stability_margins signs them:
+///   gain margin at a phase crossover (angle L = -180 deg mod 360):  GM = 1 / |L|, 20 log10 GM dB;
+///   phase margin at a gain crossover (|L| = 1): PM = (angle L mod 360 deg) - 180, in [-180, 180):
+///     positive when L lags -1 by less than 180 deg (that much more lag makes the loop critical),
+///     negative when L leads (-PM deg more lead does; acceleration feedback with an integrator).
+/// Every crossover on the search grid is listed; the summary fields hold the worst one: the gain
+/// margin closest to 0 dB and the phase margin closest to 0 deg. A margin without a crossover is
+/// +inf and its frequency unset. The margins only say something about robustness when the closed
+/// loop is stable (stability_of the feedback); they are computed either way.
+struct Crossover {
+  double frequency_hz = 0.0;
+  double margin = 0.0;  ///< the gain margin [dB] at a phase crossover, the phase margin [deg] at a gain one
+};
+
 struct StabilityMargins {
-  double gain_margin = 0.0;                  ///< 1 / |L| at the phase crossover (factor, not dB)
+  double gain_margin = 0.0;                  ///< 1 / |L| at the worst phase crossover (factor, not dB)
   double gain_margin_db = 0.0;               ///< 20 log10(gain_margin)
-  std::optional<double> phase_crossover_hz;  ///< where angle L = -180 deg (mod 360)
-  /// The angle between L and -1 at the gain crossover, 180 - |angle L| in [0, 180] (angle L in
-  /// (-180, 180]): the phase lag that would make the loop critical. For a loop with phase lead
-  /// (angle L > 0, as acceleration feedback with an integrator has) this is the distance to -1 the
-  /// other way round; whether the closed loop is stable is is_stable's answer, not the margin's sign.
-  double phase_margin_deg = 0.0;
-  std::optional<double> gain_crossover_hz;  ///< where |L| = 1
+  std::optional<double> phase_crossover_hz;  ///< where angle L = -180 deg (mod 360), the worst
+  double phase_margin_deg = 0.0;             ///< the signed phase margin at the worst gain crossover
+  std::optional<double> gain_crossover_hz;   ///< where |L| = 1, the worst
+  std::vector<Crossover> phase_crossovers;   ///< all, by frequency: (f, gain margin dB)
+  std::vector<Crossover> gain_crossovers;    ///< all, by frequency: (f, signed phase margin deg)
 };
 
 /// Throws InputError for a loop that is not SISO or bad options (bounds not 0 < min < max, fewer
