@@ -131,15 +131,6 @@ std::string csv_curve(const std::vector<double>& frequencies, const Eigen::Vecto
   return out.str();
 }
 
-std::string slug(const std::string& name) {
-  std::string out;
-  for (char c : name)
-    out += std::isalnum(static_cast<unsigned char>(c))
-               ? static_cast<char>(std::tolower(static_cast<unsigned char>(c)))
-               : '_';
-  return out;
-}
-
 // The plotting script: next to the sources (a build tree) or installed with the program.
 std::string plot_script() {
   if (const char* given = std::getenv("CMFM_PLOT_SCRIPT"))
@@ -170,7 +161,7 @@ void write_curves(const cmfm::EvaluationFile& file, const cmfm::control::Evaluat
   for (const auto& strategy : result.strategies) {
     if (strategy.transmissibility.size() == 0)
       continue;  // unstable: no curve
-    const std::string name = "transmissibility_" + slug(strategy.name) + ".csv";
+    const std::string name = "transmissibility_" + cmfm::strategy_slug(strategy.name) + ".csv";
     cmfm::write_file_atomically(dir + "/" + name,
                                 csv_curve(strategy.frequencies_hz, strategy.transmissibility));
     curves.push_back({{"label", strategy.name}, {"csv", name}, {"y", "magnitude_db"}});
@@ -181,7 +172,8 @@ void write_curves(const cmfm::EvaluationFile& file, const cmfm::control::Evaluat
       for (std::size_t k = 0; k < strategy.frequencies_hz.size(); ++k)
         out << strategy.frequencies_hz[k] << ',' << strategy.largest_singular_value[k] << ','
             << 20 * std::log10(strategy.largest_singular_value[k]) << '\n';
-      cmfm::write_file_atomically(dir + "/singular_value_" + slug(strategy.name) + ".csv", out.str());
+      cmfm::write_file_atomically(dir + "/singular_value_" + cmfm::strategy_slug(strategy.name) + ".csv",
+                                  out.str());
     }
   }
   if (!result.spectrum_psd.empty()) {
@@ -241,6 +233,17 @@ json report_json(const cmfm::EvaluationFile& file, const cmfm::control::Evaluati
         item["phase_margin_deg"] = loop.margins.phase_margin_deg;
       if (loop.margins.gain_crossover_hz)
         item["gain_crossover_hz"] = *loop.margins.gain_crossover_hz;
+      // Every crossover, not only the worst: a loop can cross twice (a lead at low and a lag at
+      // high frequency).
+      json phase_crossovers = json::array(), gain_crossovers = json::array();
+      for (const auto& crossover : loop.margins.phase_crossovers)
+        phase_crossovers.push_back(
+            {{"frequency_hz", crossover.frequency_hz}, {"gain_margin_db", crossover.margin}});
+      for (const auto& crossover : loop.margins.gain_crossovers)
+        gain_crossovers.push_back(
+            {{"frequency_hz", crossover.frequency_hz}, {"phase_margin_deg", crossover.margin}});
+      item["phase_crossovers"] = phase_crossovers;
+      item["gain_crossovers"] = gain_crossovers;
       loops.push_back(item);
     }
     entry["loops"] = loops;
@@ -308,12 +311,20 @@ void print_table(const cmfm::EvaluationFile& file, const json& report) {
     for (const auto& loop : strategy["loops"]) {
       std::printf("\n%s, loop %s: %s", name.c_str(), loop["label"].get<std::string>().c_str(),
                   loop["stability"].get<std::string>().c_str());
-      if (loop.contains("gain_margin_db"))
-        std::printf(", gain margin %s dB at %s Hz", number(loop["gain_margin_db"].get<double>()).c_str(),
-                    number(loop["phase_crossover_hz"].get<double>()).c_str());
-      if (loop.contains("phase_margin_deg"))
-        std::printf(", phase margin %s deg at %s Hz", number(loop["phase_margin_deg"].get<double>()).c_str(),
-                    number(loop["gain_crossover_hz"].get<double>()).c_str());
+      // The signed margins at every crossover, by frequency.
+      const auto list = [&](const char* key, const char* margin, const char* unit, const char* title) {
+        std::printf("; %s", title);
+        if (loop[key].empty())
+          std::printf(" +inf (no crossover)");
+        const char* separator = " ";
+        for (const auto& crossover : loop[key]) {
+          std::printf("%s%s %s at %s Hz", separator, number(crossover[margin].get<double>()).c_str(), unit,
+                      number(crossover["frequency_hz"].get<double>()).c_str());
+          separator = ", ";
+        }
+      };
+      list("phase_crossovers", "gain_margin_db", "dB", "gain margin");
+      list("gain_crossovers", "phase_margin_deg", "deg", "phase margin");
     }
     if (!strategy["loops"].empty())
       std::printf("\n");
@@ -355,19 +366,17 @@ int main(int argc, char** argv) {
     return status == 0 ? 0 : kExitBadInput;
   }
   try {
-    std::map<std::string, double> overrides;
+    // NAME=EXPRESSION; the loader evaluates the expression as it would the file's value.
+    std::map<std::string, std::string> overrides;
     for (const auto& setting : settings) {
       const auto equals = setting.find('=');
-      char* end = nullptr;
-      const double value =
-          equals == std::string::npos ? 0.0 : std::strtod(setting.c_str() + equals + 1, &end);
-      if (equals == std::string::npos || equals == 0 || end == setting.c_str() + equals + 1 || *end != '\0' ||
-          !std::isfinite(value))
-        throw cmfm::InputError("--set " + setting, "is not name=number", "write e.g. --set w_ind_hz=148.5");
-      overrides[setting.substr(0, equals)] = value;
+      if (equals == std::string::npos || equals == 0 || equals + 1 == setting.size())
+        throw cmfm::InputError("--set " + setting, "is not name=number or name=expression",
+                               "write e.g. --set w_ind_hz=148.5 or --set m1=2*m2");
+      overrides[setting.substr(0, equals)] = setting.substr(equals + 1);
     }
     const cmfm::EvaluationFile file = cmfm::load_evaluation_file(path, overrides);
-    const cmfm::control::EvaluationResult result = cmfm::control::evaluate(file.spec);
+    const cmfm::control::EvaluationResult result = cmfm::evaluate_file(file);
     const json report = report_json(file, result);
     // Everything is computed before anything is written: a failure leaves no partial output.
     if (!outputs.csv_dir.empty())
@@ -384,8 +393,10 @@ int main(int argc, char** argv) {
                  error.fix().c_str());
     return kExitBadInput;
   } catch (const cmfm::InputError& error) {
-    // A library error names the strategy or signal: say which file it came from.
-    std::fprintf(stderr, "%s: error: %s%s. %s\n", path.c_str(),
+    // A library error names the strategy or signal: say which file it came from; a command-line
+    // option (--set) is named alone.
+    const bool option = error.where().rfind("--", 0) == 0;
+    std::fprintf(stderr, "%s%serror: %s%s. %s\n", option ? "" : path.c_str(), option ? "" : ": ",
                  error.where().empty() ? "" : (error.where() + ": ").c_str(), error.problem().c_str(),
                  error.fix().c_str());
     return kExitBadInput;

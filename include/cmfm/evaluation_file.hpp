@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cmfm/control/evaluation.hpp"
+#include "cmfm/model_file.hpp"
 
 namespace cmfm {
 
@@ -35,17 +36,32 @@ struct EvaluationFile {
   std::vector<PrintedValue> printed;
   std::vector<DerivedValue> derived;
   std::string file;
+  /// Where each strategy of spec.strategies starts in the file, and each of its feedback loops and
+  /// feed-forward paths (same order as in the spec), for errors raised while evaluating them.
+  std::vector<SourceLocation> strategy_locations;
+  std::vector<std::vector<SourceLocation>> feedback_locations, feedforward_locations;
 };
+
+/// control::evaluate(file.spec) with the errors of a strategy (control::StrategyError) as
+/// ModelFileError at the strategy, loop or path of the file that caused them.
+control::EvaluationResult evaluate_file(const EvaluationFile& file);
+
+/// The part of a file name that stands for a strategy (cmfm-control --csv writes
+/// transmissibility_<slug>.csv): the name in lower case with every character other than a letter or
+/// a digit replaced by '_'. Two strategies of one file never have the same slug (ModelFileError).
+std::string strategy_slug(const std::string& name);
 
 /// Reads an evaluation file; relative paths in it (state-space files, CSV spectra) are relative to
 /// the file's folder. `overrides` replace the values of parameters the file defines (cmfm-control
-/// --set name=value); an override of a parameter the file does not define is an error.
+/// --set name=expression): each expression is read like the file's own value at that place, so it
+/// may use the parameters defined above it. An override of a parameter the file does not define, or
+/// one that cannot be evaluated, is an InputError whose where() is "--set name=expression".
 EvaluationFile load_evaluation_file(const std::string& path,
-                                    const std::map<std::string, double>& overrides = {});
+                                    const std::map<std::string, std::string>& overrides = {});
 
 /// The same from a text; `name` stands for the file in messages and relative paths.
 EvaluationFile parse_evaluation_text(const std::string& text, const std::string& name,
-                                     const std::map<std::string, double>& overrides = {});
+                                     const std::map<std::string, std::string>& overrides = {});
 
 /// A state space written by `cmfm statespace -o model.json` (A, B, C, D, input_names,
 /// output_names) as a NamedSystem. ModelFileError naming the file for a missing or malformed one.

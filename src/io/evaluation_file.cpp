@@ -47,7 +47,7 @@ struct PlantEntry {
 
 class EvaluationLoader : private detail::YamlReader {
  public:
-  explicit EvaluationLoader(std::map<std::string, double> overrides)
+  explicit EvaluationLoader(std::map<std::string, std::string> overrides)
       : detail::YamlReader(parameters_, "docs/control-format.md"), overrides_(std::move(overrides)) {}
 
   EvaluationFile load(const std::string& path) { return parse(read_text(path), path); }
@@ -87,8 +87,8 @@ class EvaluationLoader : private detail::YamlReader {
         std::vector<std::string> known;
         for (const auto& parameter : parameters_)
           known.push_back(parameter.first);
-        throw ModelFileError(
-            {path, 1, 1}, "--set " + entry.first + ": the file has no parameter '" + entry.first + "'",
+        throw InputError(
+            "--set " + entry.first + "=" + entry.second, "the file has no parameter '" + entry.first + "'",
             known.empty() ? "the file defines no parameters" : detail::choose_from(entry.first, known));
       }
     }
@@ -140,12 +140,14 @@ class EvaluationLoader : private detail::YamlReader {
   }
 
  private:
-  std::map<std::string, double> parameters_, overrides_;
+  std::map<std::string, double> parameters_;
+  std::map<std::string, std::string> overrides_;  // --set NAME=EXPRESSION
   EvaluationFile result_;
   std::filesystem::path folder_;
   std::optional<double> default_actuation_;
   std::map<std::string, PlantEntry> plants_;
   std::map<std::string, Located> strategy_nodes_;
+  std::map<std::string, std::pair<std::string, int>> strategy_slugs_;  // slug -> name and line
 
   std::string resolve(const std::string& relative) const {
     const std::filesystem::path path(relative);
@@ -191,8 +193,18 @@ class EvaluationLoader : private detail::YamlReader {
         fail({entry.first, value.file}, "the parameter '" + name + "' is defined twice", "keep one of them");
       const auto given = overrides_.find(name);
       parameters_[name] = given != overrides_.end()
-                              ? given->second
+                              ? override_value(name, given->second)
                               : number({entry.second, value.file}, "parameter '" + name + "'");
+    }
+  }
+
+  // A --set expression, read where the file's value would be: it may use the parameters above
+  // this one, as the file's own value may. Its errors name the option (it has no file position).
+  double override_value(const std::string& name, const std::string& expression) const {
+    try {
+      return number({YAML::Node(expression), "--set"}, "parameter '" + name + "'");
+    } catch (const ModelFileError& error) {
+      throw InputError("--set " + name + "=" + expression, error.problem(), error.fix());
     }
   }
 
@@ -456,6 +468,20 @@ class EvaluationLoader : private detail::YamlReader {
       const std::string what = "strategy '" + strategy.name + "'";
       if (!strategy_nodes_.emplace(strategy.name, node).second)
         fail(child(node, "name"), what + " is defined twice", "give every strategy its own name");
+      // --csv and --plot name each curve's file after the strategy: names that differ only in case or
+      // punctuation would write one file and lose a curve.
+      const std::string file_name = strategy_slug(strategy.name);
+      if (const auto first = strategy_slugs_.find(file_name); first != strategy_slugs_.end()) {
+        fail(child(node, "name"),
+             what + " has the same file name '" + file_name + "' for its curves as strategy '" +
+                 first->second.first + "' (line " + std::to_string(first->second.second) + ")",
+             "rename one: the names must differ in more than the case of letters or in the characters "
+             "other than letters and digits");
+      }
+      strategy_slugs_.emplace(file_name, std::pair{strategy.name, where(child(node, "name")).line});
+      result_.strategy_locations.push_back(where(node));
+      result_.feedback_locations.emplace_back();
+      result_.feedforward_locations.emplace_back();
       const Located plant_node = child(node, "plant");
       const std::string plant_name = text(plant_node, "plant name");
       const auto plant = plants_.find(plant_name);
@@ -517,13 +543,16 @@ class EvaluationLoader : private detail::YamlReader {
             spec.noise = text(child(loop, "noise"), "noise input");
           spec.controller = controller(child(loop, "controller"), strategy.actuation_hz, strategy.name);
           strategy.loops.push_back(spec);
+          result_.feedback_locations.back().push_back(where(loop));
         }
       }
       if (has(node, "feedforward")) {
         const Located paths = child(node, "feedforward");
         require_sequence(paths, what + " feedforward");
-        for (const auto& path_item : paths.node)
+        for (const auto& path_item : paths.node) {
           strategy.feedforward.push_back(feedforward({path_item, value.file}, what, strategy.actuation_hz));
+          result_.feedforward_locations.back().push_back(where({path_item, value.file}));
+        }
       }
       result_.spec.strategies.push_back(strategy);
     }
@@ -864,12 +893,37 @@ class EvaluationLoader : private detail::YamlReader {
 
 }  // namespace
 
-EvaluationFile load_evaluation_file(const std::string& path, const std::map<std::string, double>& overrides) {
+control::EvaluationResult evaluate_file(const EvaluationFile& file) {
+  try {
+    return control::evaluate(file.spec);
+  } catch (const control::StrategyError& error) {
+    using Part = control::StrategyError::Part;
+    const std::size_t s = error.strategy();
+    SourceLocation location = file.strategy_locations.at(s);
+    if (error.part() == Part::feedback)
+      location = file.feedback_locations.at(s).at(error.index());
+    else if (error.part() == Part::feedforward)
+      location = file.feedforward_locations.at(s).at(error.index());
+    throw ModelFileError(location, error.where() + ": " + error.problem(), error.fix());
+  }
+}
+
+std::string strategy_slug(const std::string& name) {
+  std::string out;
+  for (char c : name)
+    out += std::isalnum(static_cast<unsigned char>(c))
+               ? static_cast<char>(std::tolower(static_cast<unsigned char>(c)))
+               : '_';
+  return out;
+}
+
+EvaluationFile load_evaluation_file(const std::string& path,
+                                    const std::map<std::string, std::string>& overrides) {
   return EvaluationLoader(overrides).load(path);
 }
 
 EvaluationFile parse_evaluation_text(const std::string& text, const std::string& name,
-                                     const std::map<std::string, double>& overrides) {
+                                     const std::map<std::string, std::string>& overrides) {
   return EvaluationLoader(overrides).parse(text, name);
 }
 
