@@ -266,6 +266,21 @@ strategies:
     assert "not well posed" in result.stderr
 
 
+def test_a_diverging_fxlms_run_is_a_numerical_failure_at_its_path(cmfm_control, tmp_path):
+    # mu = 50 instead of 0.01: the adaptation diverges within 200 samples. Not bad input (exit 1),
+    # but said at the feed-forward path of the strategy it belongs to.
+    text = (EXAMPLES / "ch4_stage.yaml").read_text()
+    assert text.count("step_size: 0.01") == 1
+    text = text.replace("step_size: 0.01", "step_size: 50")
+    path = tmp_path / "diverging.yaml"
+    path.write_text(text)
+    result = run(cmfm_control, path, expect=1)
+    line = line_of(text, "label: FxLMS")
+    assert result.stderr.startswith(f"{path}:{line}:9: error: strategy 'FxLMS + C2', feed-forward FxLMS: "), \
+        result.stderr
+    assert "diverged" in result.stderr
+
+
 # ---- --set: the file's expressions, errors naming the option -----------------------------------
 def test_set_takes_an_expression_of_the_parameters_above(cmfm_control):
     # sample_rate comes after w_ind_hz in ch4_stage.yaml: --set sample_rate=2*w_ind_hz*...; the

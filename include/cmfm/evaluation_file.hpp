@@ -42,8 +42,9 @@ struct EvaluationFile {
   std::vector<std::vector<SourceLocation>> feedback_locations, feedforward_locations;
 };
 
-/// control::evaluate(file.spec) with the errors of a strategy (control::StrategyError) as
-/// ModelFileError at the strategy, loop or path of the file that caused them.
+/// control::evaluate(file.spec) with the errors of a strategy as errors at the strategy, loop or
+/// path of the file that caused them: control::StrategyError as ModelFileError,
+/// control::StrategyNumericalError as NumericalError whose where() is that file:line:column.
 control::EvaluationResult evaluate_file(const EvaluationFile& file);
 
 /// The part of a file name that stands for a strategy (cmfm-control --csv writes

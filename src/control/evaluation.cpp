@@ -110,18 +110,25 @@ std::vector<double> adapt_weights(const NamedSystem& system, const FeedforwardSp
   return std::vector<double>(mean.data(), mean.data() + mean.size());
 }
 
-// Runs `call` for strategy `s` (or its loop or path `index`): an InputError from it becomes a
-// StrategyError that says where, with the strategy's (and the loop's or path's) name in front.
+// Runs `call` for strategy `s` (or its loop or path `index`): an InputError or NumericalError from it
+// becomes a StrategyError or StrategyNumericalError that says where, with the strategy's (and the
+// loop's or path's) name in front.
 template <typename Call>
-auto in_strategy(std::size_t s, StrategyError::Part part, std::size_t index, const std::string& where,
-                 Call&& call) -> decltype(call()) {
+auto in_strategy(std::size_t s, StrategyPart part, std::size_t index, const std::string& where, Call&& call)
+    -> decltype(call()) {
+  const auto named = [&](const Error& error) {
+    return where + (error.where().empty() ? "" : ": " + error.where());
+  };
   try {
     return call();
   } catch (const StrategyError&) {
     throw;
+  } catch (const StrategyNumericalError&) {
+    throw;
   } catch (const InputError& error) {
-    const std::string inner = error.where().empty() ? "" : ": " + error.where();
-    throw StrategyError(InputError(where + inner, error.problem(), error.fix()), s, part, index);
+    throw StrategyError(InputError(named(error), error.problem(), error.fix()), s, part, index);
+  } catch (const NumericalError& error) {
+    throw StrategyNumericalError(NumericalError(named(error), error.problem(), error.fix()), s, part, index);
   }
 }
 
@@ -141,7 +148,7 @@ EvaluationResult evaluate(const EvaluationSpec& spec) {
   for (std::size_t s = 0; s < spec.strategies.size(); ++s) {
     const StrategySpec& strategy = spec.strategies[s];
     const std::string where = "strategy '" + strategy.name + "'";
-    in_strategy(s, StrategyError::Part::strategy, 0, where, [&] {
+    in_strategy(s, StrategyPart::strategy, 0, where, [&] {
       if (!strategy.reference.empty() && strategy.reference != unity_reference &&
           !index.count(strategy.reference)) {
         throw InputError("", "the reference strategy '" + strategy.reference + "' does not exist",
@@ -155,7 +162,7 @@ EvaluationResult evaluate(const EvaluationSpec& spec) {
                                             strategy.mount_sensor_output);
       for (std::size_t l = 0; l < strategy.loops.size(); ++l) {
         const FeedbackLoopSpec& loop = strategy.loops[l];
-        in_strategy(s, StrategyError::Part::feedback, l, where + ", loop " + loop.label, [&] {
+        in_strategy(s, StrategyPart::feedback, l, where + ", loop " + loop.label, [&] {
           const std::string measured =
               loop.noise.empty() ? loop.measured : add_measurement_noise(system, loop.measured, loop.noise);
           LoopReport report;
@@ -168,7 +175,7 @@ EvaluationResult evaluate(const EvaluationSpec& spec) {
       }
       for (std::size_t f = 0; f < strategy.feedforward.size(); ++f) {
         const FeedforwardSpec& path = strategy.feedforward[f];
-        in_strategy(s, StrategyError::Part::feedforward, f, where + ", feed-forward " + path.label, [&] {
+        in_strategy(s, StrategyPart::feedforward, f, where + ", feed-forward " + path.label, [&] {
           if (path.continuous) {
             system = add_feedforward(system, *path.continuous, path.reference, path.actuated, path.noise);
             state.result.feedforward_weights.push_back({});
@@ -227,7 +234,7 @@ EvaluationResult evaluate(const EvaluationSpec& spec) {
     out.frequencies_hz = grid;
     if (out.stability == Stability::unstable)
       continue;  // no transmissibility, no attenuation: the loop is unstable
-    in_strategy(s, StrategyError::Part::strategy, 0, "strategy '" + out.name + "'",
+    in_strategy(s, StrategyPart::strategy, 0, "strategy '" + out.name + "'",
                 [&] { out.transmissibility = transmissibility(closed[s], spec.input, spec.output, grid); });
     Eigen::Index largest = 0;
     out.transmissibility.cwiseAbs().maxCoeff(&largest);
@@ -239,7 +246,7 @@ EvaluationResult evaluate(const EvaluationSpec& spec) {
     StrategyResult& out = closed[s].result;
     if (out.stability == Stability::unstable)
       continue;
-    in_strategy(s, StrategyError::Part::strategy, 0, "strategy '" + out.name + "'", [&] {
+    in_strategy(s, StrategyPart::strategy, 0, "strategy '" + out.name + "'", [&] {
       const bool own_roi = strategy.roi_high_hz > strategy.roi_low_hz;
       const double roi_low = own_roi ? strategy.roi_low_hz : spec.roi_low_hz;
       const double roi_high = own_roi ? strategy.roi_high_hz : spec.roi_high_hz;

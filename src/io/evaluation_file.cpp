@@ -893,18 +893,29 @@ class EvaluationLoader : private detail::YamlReader {
 
 }  // namespace
 
+namespace {
+
+// Where in the file the strategy, loop or path of a StrategyFailure is.
+template <class Failure>
+SourceLocation location_of(const EvaluationFile& file, const Failure& error) {
+  const std::size_t s = error.strategy();
+  if (error.part() == control::StrategyPart::feedback)
+    return file.feedback_locations.at(s).at(error.index());
+  if (error.part() == control::StrategyPart::feedforward)
+    return file.feedforward_locations.at(s).at(error.index());
+  return file.strategy_locations.at(s);
+}
+
+}  // namespace
+
 control::EvaluationResult evaluate_file(const EvaluationFile& file) {
   try {
     return control::evaluate(file.spec);
   } catch (const control::StrategyError& error) {
-    using Part = control::StrategyError::Part;
-    const std::size_t s = error.strategy();
-    SourceLocation location = file.strategy_locations.at(s);
-    if (error.part() == Part::feedback)
-      location = file.feedback_locations.at(s).at(error.index());
-    else if (error.part() == Part::feedforward)
-      location = file.feedforward_locations.at(s).at(error.index());
-    throw ModelFileError(location, error.where() + ": " + error.problem(), error.fix());
+    throw ModelFileError(location_of(file, error), error.where() + ": " + error.problem(), error.fix());
+  } catch (const control::StrategyNumericalError& error) {
+    // Not bad input (exit status 1), but said at the strategy it comes from.
+    throw NumericalError(location_of(file, error).str(), error.where() + ": " + error.problem(), error.fix());
   }
 }
 

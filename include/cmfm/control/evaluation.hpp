@@ -145,14 +145,20 @@ struct EvaluationResult {
   std::vector<double> frequencies_hz;  ///< the common grid
 };
 
-/// An InputError raised while one strategy is built or evaluated (a loop that is not well posed, a
-/// frequency on a pole, an unknown signal): which strategy (its index in EvaluationSpec::strategies)
-/// and which of its feedback loops or feed-forward paths, so that the caller can point at its input.
-class StrategyError : public InputError {
+/// Which part of a strategy an error comes from.
+enum class StrategyPart { strategy, feedback, feedforward };
+
+/// An error raised while one strategy is built or evaluated (Base = InputError: a loop that is not
+/// well posed, a frequency on a pole, an unknown signal; Base = NumericalError: an FxLMS adaptation
+/// that diverges): which strategy (its index in EvaluationSpec::strategies) and which of its
+/// feedback loops or feed-forward paths, so that the caller can point at its input. where() names
+/// them too.
+template <class Base>
+class StrategyFailure : public Base {
  public:
-  enum class Part { strategy, feedback, feedforward };
-  StrategyError(const InputError& error, std::size_t strategy, Part part, std::size_t index)
-      : InputError(error), strategy_(strategy), part_(part), index_(index) {}
+  using Part = StrategyPart;
+  StrategyFailure(const Base& error, std::size_t strategy, Part part, std::size_t index)
+      : Base(error), strategy_(strategy), part_(part), index_(index) {}
   std::size_t strategy() const noexcept { return strategy_; }
   Part part() const noexcept { return part_; }
   std::size_t index() const noexcept { return index_; }  ///< of the loop or path (Part::strategy: 0)
@@ -162,10 +168,11 @@ class StrategyError : public InputError {
   Part part_;
   std::size_t index_;
 };
+using StrategyError = StrategyFailure<InputError>;
+using StrategyNumericalError = StrategyFailure<NumericalError>;
 
 /// Builds and evaluates every strategy. Throws InputError for no or repeated strategies,
-/// StrategyError (naming the strategy and the loop or path in its where()) for an error in one, and
-/// NumericalError when an FxLMS adaptation diverges.
+/// StrategyError for bad input in one and StrategyNumericalError when an FxLMS adaptation diverges.
 EvaluationResult evaluate(const EvaluationSpec& spec);
 
 }  // namespace cmfm::control
