@@ -4,6 +4,7 @@ pole at 0 (marginal, not unstable), signed margins at every crossover against py
 strategy names that would share a CSV file, library errors at their place in the file, and --set
 with the file's expression parser.
 """
+import functools
 import json
 import math
 import subprocess
@@ -28,6 +29,13 @@ def run(cmfm_control, path, *extra, expect=0):
 
 def strategies_of(result):
     return {s["name"]: s for s in json.loads(result.stdout)["strategies"]}
+
+
+@functools.lru_cache(maxsize=None)
+def ch4_report(cmfm_control):
+    """The JSON report of examples/control/ch4_stage.yaml, run once (its FxLMS simulation is the
+    slow part under the sanitizers); the tests only read it."""
+    return strategies_of(run(cmfm_control, EXAMPLES / "ch4_stage.yaml", "--json"))
 
 
 def line_of(text, needle):
@@ -118,7 +126,7 @@ def test_ideal_feedforward_is_marginal_with_a_vanishing_transmissibility(cmfm_co
 def test_a_really_unstable_loop_is_still_unstable(cmfm_control):
     # C1 with the coil's own pole (Sec. 4.3) has closed-loop poles far right of the axis
     # (python-control agrees in tests/test_control_cli.py); no round-off cluster makes it marginal.
-    strategies = strategies_of(run(cmfm_control, EXAMPLES / "ch4_stage.yaml", "--json"))
+    strategies = ch4_report(cmfm_control)
     unstable = strategies["C1, w_ind = R/L"]
     assert unstable["stability"] == "UNSTABLE"
     assert max(p["re"] for p in unstable["critical_poles_rad_s"]) > 1.0
@@ -147,13 +155,14 @@ def ch4_c1_loop(w_ind_hz):
 @pytest.mark.parametrize("name, w_ind_hz", [("C1, w_ind = R/L", 148.5), ("C1, w_ind = 300 Hz", 300.0),
                                             ("C1, w_ind = 1 kHz", 1000.0)])
 def test_every_crossover_matches_python_control(cmfm_control, name, w_ind_hz):
-    strategies = strategies_of(run(cmfm_control, EXAMPLES / "ch4_stage.yaml", "--json"))
+    strategies = ch4_report(cmfm_control)
     loop = strategies[name]["loops"][0]
     gm, pm, _, w_180, w_c, _ = control.stability_margins(ch4_c1_loop(w_ind_hz), returnall=True)
     # python-control lists only phase crossovers with L < 0 on the real axis (as cmfm) and its
-    # phase margins are (angle L mod 360) - 180 (as cmfm). Tolerances: 1e-6 relative in frequency
-    # and 1e-4 dB / deg: cmfm bisects to 1e-12, python-control finds polynomial roots of a
-    # degree-10 L(iw), whose coefficients span 20 decades (its own accuracy, measured ~1e-8).
+    # phase margins are (angle L mod 360) - 180 (as cmfm). Tolerances: 1e-9 relative in frequency
+    # and 1e-8 dB / deg: cmfm bisects to 1e-12 in f, python-control solves for the polynomial roots
+    # of L(iw); measured agreement 3e-13 in f and 7e-12 dB / deg, the margin left for other
+    # platforms' round-off.
     expected_phase = sorted((w / TWO_PI, 20 * math.log10(g)) for w, g in zip(w_180, gm) if w > 0)
     expected_gain = sorted((w / TWO_PI, p) for w, p in zip(w_c, pm) if w > 0)
     computed_phase = [(c["frequency_hz"], c["gain_margin_db"]) for c in loop["phase_crossovers"]]
@@ -161,8 +170,8 @@ def test_every_crossover_matches_python_control(cmfm_control, name, w_ind_hz):
     assert len(computed_phase) == len(expected_phase), (computed_phase, expected_phase)
     assert len(computed_gain) == len(expected_gain), (computed_gain, expected_gain)
     for (f, margin), (f_ref, margin_ref) in zip(computed_phase + computed_gain, expected_phase + expected_gain):
-        assert f == pytest.approx(f_ref, rel=1e-6)
-        assert margin == pytest.approx(margin_ref, abs=1e-4)
+        assert f == pytest.approx(f_ref, rel=1e-9)
+        assert margin == pytest.approx(margin_ref, abs=1e-8)
     # C1's loop leads at its low-frequency gain crossover: a negative (signed) phase margin.
     assert any(m < 0 for _, m in computed_gain), computed_gain
 
@@ -283,8 +292,8 @@ def test_a_diverging_fxlms_run_is_a_numerical_failure_at_its_path(cmfm_control, 
 
 # ---- --set: the file's expressions, errors naming the option -----------------------------------
 def test_set_takes_an_expression_of_the_parameters_above(cmfm_control):
-    # sample_rate comes after w_ind_hz in ch4_stage.yaml: --set sample_rate=2*w_ind_hz*...; the
-    # ideal IIR weights depend on it, so compare with the number written out.
+    # m2 comes after m1 in ch3_two_mass.yaml, so its expression may use m1: the report must be the
+    # same as with the product written out (muparser multiplies in double, as Python does).
     by_expression = run(cmfm_control, EXAMPLES / "ch3_two_mass.yaml", "--json", "--set", "m2=m1*8e-6")
     by_number = run(cmfm_control, EXAMPLES / "ch3_two_mass.yaml", "--json", "--set", f"m2={6.5 * 8e-6!r}")
     assert by_expression.stdout == by_number.stdout
