@@ -160,13 +160,12 @@ NamedSystem build_lumped_plant(const LumpedModel& model) {
     poles += force.actuator_pole_hz ? 1 : 0;
   }
 
-  // Coordinates along a spanning tree of the springs (thesis Fig. 3.4 draws them so): q_i = x_i -
-  // x_parent(i), the elongation of the spring that holds body i to its parent (the floor or a body).
-  // In floor-relative coordinates x every body moves with -y0 above its suspension frequency, and a
-  // relative displacement x_tube - x_casing is a difference of two nearly equal states: with m1 = 1e9
-  // kg (Table 3.1 otherwise) the passive attenuation came out -136.5 dB against the exact -187.5 dB.
-  // In q that displacement is a state, a0 drives only the bodies held by the floor, and no entry of
-  // A is a difference of large numbers (the path sums below are exact integers).
+  // Coordinates along a spanning tree of the springs: q_i = x_i - x_parent(i), the elongation of the spring
+  // that holds body i to its parent (the floor or a body). In floor-relative coordinates x every body moves
+  // with -y0 above its suspension frequency, and a relative displacement x_tube - x_casing is a difference of
+  // two nearly equal states: with m1 = 1e9 kg (Table 3.1 otherwise) the passive attenuation came out -136.5
+  // dB against the exact -187.5 dB. In q that displacement is a state, a0 drives only the bodies held by the
+  // floor, and no entry of A is a difference of large numbers (the path sums below are exact integers).
   const Eigen::MatrixXd& path = tree.path;  // x = path q
   Eigen::MatrixXd stiffness_on_q = Eigen::MatrixXd::Zero(n, n), damping_on_q = Eigen::MatrixXd::Zero(n, n);
   for (const auto& spring : model.springs) {
