@@ -31,6 +31,7 @@ if(NOT DEFINED Python3_EXECUTABLE AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/.venv/
   set(Python3_EXECUTABLE "${CMAKE_CURRENT_SOURCE_DIR}/.venv/bin/python" CACHE FILEPATH "Python for tests and plots")
 endif()
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)   # MATLAB .mat files (Debian libmatio-dev)
+find_package(ZLIB REQUIRED)   # the .mat reader inflates v7's compressed variables itself
 
 set(cmfm_warnings -Wall -Wextra -Wpedantic -Werror)
 if(CMFM_SANITIZE)
@@ -104,6 +105,7 @@ add_library(cmfm
   src/modal/flow_sweep.cpp
   src/modal/state_space.cpp
   src/io/mat_file.cpp
+  src/io/mat_reader.cpp
   src/io/matrix_market.cpp
   src/io/tube_path.cpp
   src/io/model_file.cpp
@@ -115,7 +117,7 @@ target_include_directories(cmfm PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_options(cmfm PRIVATE ${cmfm_warnings})
 target_link_libraries(cmfm PUBLIC cmfm_control Eigen3::Eigen
-  PRIVATE Spectra::Spectra SuiteSparse::SuiteSparse yaml-cpp muparser::muparser nlohmann_json::nlohmann_json PkgConfig::MATIO)
+  PRIVATE Spectra::Spectra SuiteSparse::SuiteSparse yaml-cpp muparser::muparser nlohmann_json::nlohmann_json PkgConfig::MATIO ZLIB::ZLIB)
 set_target_properties(cmfm PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 POSITION_INDEPENDENT_CODE ON)
 
 # Install and package config so that consumers can write find_package(cmfm) and link cmfm::cmfm.

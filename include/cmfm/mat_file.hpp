@@ -21,9 +21,12 @@ struct MatVariable {
 /// when the file cannot be written (naming the path).
 void write_mat_file(const std::string& path, const std::vector<MatVariable>& variables);
 
-/// Reads the variables of a .mat file (v5, v7.3 as matio supports) that have a MatVariable form:
-/// real double matrices, character strings (1 x n) and cell columns of strings; other variables are
-/// skipped. Throws InputError naming the path when the file cannot be opened or read as a .mat file.
+/// Reads the variables of a MATLAB v5 .mat file (also v7's compressed variables; not v4 or the HDF5
+/// of v7.3) that have a MatVariable form: real numeric matrices (as doubles), character strings
+/// (1 x n) and cells of strings; other variables are skipped. The file is read only when it is a
+/// regular file of at most 64 MiB, and its compressed variables inflate to at most 64 MiB in all;
+/// every size in it is checked against the bytes there before anything is allocated. Throws
+/// InputError naming the path (and the byte) when the file cannot be read or is not intact.
 std::vector<MatVariable> read_mat_file(const std::string& path);
 
 }  // namespace cmfm

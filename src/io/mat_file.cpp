@@ -11,7 +11,6 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <optional>
 #include <set>
 #include <system_error>
 
@@ -234,79 +233,6 @@ void write_mat_file(const std::string& path, const std::vector<MatVariable>& var
   detail::write_atomically(path, [&](const std::string& temporary) {
     return write_variables(temporary, variables) && complete_mat_file(temporary, variables.size());
   });
-}
-
-namespace {
-
-// The text of a char variable: its bytes as they are for UTF-8 / 8-bit data, code units below 128
-// for MATLAB's 16-bit chars (others become '?': cmfm writes UTF-8, so that is a foreign file).
-std::optional<std::string> text_of(const matvar_t* variable) {
-  if (variable->class_type != MAT_C_CHAR || variable->rank != 2 || variable->dims[0] > 1 || !variable->data)
-    return variable->class_type == MAT_C_CHAR && variable->rank == 2 &&
-                   variable->dims[0] * variable->dims[1] == 0
-               ? std::optional<std::string>(std::string())
-               : std::nullopt;
-  if (variable->data_type == MAT_T_UTF8 || variable->data_type == MAT_T_UINT8 ||
-      variable->data_type == MAT_T_INT8)
-    return std::string(static_cast<const char*>(variable->data), variable->nbytes);
-  if (variable->data_type == MAT_T_UINT16 || variable->data_type == MAT_T_UTF16) {
-    const auto* units = static_cast<const std::uint16_t*>(variable->data);
-    std::string text;
-    for (std::size_t i = 0; i < variable->nbytes / 2; ++i)
-      text += units[i] < 128 ? static_cast<char>(units[i]) : '?';
-    return text;
-  }
-  return std::nullopt;
-}
-
-}  // namespace
-
-std::vector<MatVariable> read_mat_file(const std::string& path) {
-  std::error_code error;
-  if (!std::filesystem::is_regular_file(path, error))
-    throw InputError(path, "is not a readable .mat file (missing or not a regular file)", "check the path");
-  mat_t* file = Mat_Open(path.c_str(), MAT_ACC_RDONLY);
-  if (!file)
-    throw InputError(path, "cannot be opened as a MATLAB .mat file",
-                     "give a file written by MATLAB, Octave or cmfm");
-  std::vector<MatVariable> variables;
-  while (matvar_t* raw = Mat_VarReadNext(file)) {
-    const VariablePtr variable(raw);
-    if (!variable->name)
-      continue;
-    const std::string name = variable->name;
-    if (variable->class_type == MAT_C_DOUBLE && variable->data_type == MAT_T_DOUBLE && variable->rank == 2 &&
-        !variable->isComplex) {
-      const auto rows = static_cast<Eigen::Index>(variable->dims[0]);
-      const auto cols = static_cast<Eigen::Index>(variable->dims[1]);
-      Eigen::MatrixXd matrix(rows, cols);
-      if (rows * cols > 0) {
-        if (!variable->data || variable->nbytes < static_cast<std::size_t>(rows * cols) * sizeof(double)) {
-          Mat_Close(file);
-          throw InputError(path, "the matrix '" + name + "' is truncated", "write the file again");
-        }
-        std::memcpy(matrix.data(), variable->data, static_cast<std::size_t>(rows * cols) * sizeof(double));
-      }
-      variables.push_back({name, matrix});
-    } else if (const auto text = text_of(variable.get())) {
-      variables.push_back({name, *text});
-    } else if (variable->class_type == MAT_C_CELL && variable->rank == 2) {
-      const std::size_t count = variable->dims[0] * variable->dims[1];
-      std::vector<std::string> texts;
-      bool all_text = true;
-      for (std::size_t i = 0; i < count && all_text; ++i) {
-        const matvar_t* element = Mat_VarGetCell(variable.get(), static_cast<int>(i));
-        const auto element_text = element ? text_of(element) : std::nullopt;
-        all_text = element_text.has_value();
-        if (all_text)
-          texts.push_back(*element_text);
-      }
-      if (all_text)
-        variables.push_back({name, texts});
-    }
-  }
-  Mat_Close(file);
-  return variables;
 }
 
 }  // namespace cmfm
