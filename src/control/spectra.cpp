@@ -5,11 +5,11 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <system_error>
 #include <utility>
 
 #include "../format.hpp"
+#include "../input_file.hpp"
 #include "../suggestion.hpp"
 #include "cmfm/error.hpp"
 
@@ -80,6 +80,8 @@ constexpr Criterion kCriteria[] = {
     {"office", 400e-6, CriterionShape::iso_vertical},
     {"workshop", 800e-6, CriterionShape::iso_vertical},
 };
+
+constexpr std::size_t kMaxPsdFileBytes = 64u << 20;  // docs/control-format.md
 
 constexpr double kCriterionMinHz = 1.0;
 constexpr double kCriterionMaxHz = 80.0;
@@ -192,20 +194,17 @@ class CsvReader {
       fail(1, 1, "the PSD file does not exist" + (error ? " (" + error.message() + ")" : std::string()),
            "check the path");
     }
-    if (fs::is_directory(path_, error))
-      fail(1, 1, "the PSD file is a directory", "give the path of a CSV file");
-    // A device (/dev/zero) would read without end: regular files only.
-    if (!fs::is_regular_file(path_, error))
-      fail(1, 1, "the PSD file is not a regular file", "give the path of a CSV file");
-    std::ifstream in(path_, std::ios::binary);
-    if (!in)
-      fail(1, 1, "the PSD file cannot be opened", "check the permissions");
+    // Regular files only, opened without blocking (a FIFO), up to 64 MiB (a device such as
+    // /dev/zero, or a huge file, would read without end).
+    const std::string text = detail::read_input_file(path_, kMaxPsdFileBytes, "the PSD file");
 
     std::vector<double> frequencies, psd;
     int line_number = 0, previous_line = 0;
     bool seen_content = false;
-    std::string line;
-    while (std::getline(in, line)) {
+    for (std::size_t begin = 0; begin < text.size();) {
+      const std::size_t end = std::min(text.find('\n', begin), text.size());
+      std::string line = text.substr(begin, end - begin);
+      begin = end + 1;
       ++line_number;
       if (line_number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0)
         line.erase(0, 3);
@@ -251,8 +250,6 @@ class CsvReader {
       psd.push_back(value);
       previous_line = line_number;
     }
-    if (in.bad())
-      fail(std::max(line_number, 1), 1, "the PSD file cannot be read to its end", "check the file");
     if (frequencies.size() < 2) {
       fail(std::max(line_number, 1), 1,
            "the PSD file has " + std::to_string(frequencies.size()) + " data row" +

@@ -875,6 +875,27 @@ EvaluationFile parse_evaluation_text(const std::string& text, const std::string&
 
 namespace {
 
+// The names under which a sample time comes with a state space: python-control's `dt`, MATLAB's
+// `Ts`, and spelled out. A plant with one that is not 0 is a discrete-time (z-domain) model.
+const std::array<const char*, 5> kSampleTimeNames = {"dt", "Ts", "sample_time", "SampleTime",
+                                                     "sample_time_s"};
+
+// Refuses a discrete-time plant: cmfm-control evaluates s-domain models (its frequency responses
+// are C (j w I - A)^-1 B + D, its stability is Re(pole) < 0), and z-plane matrices read as such
+// give every strategy as unstable with poles in rad/s that are none.
+void refuse_discrete_time(const SourceLocation& where, const std::string& name, double sample_time) {
+  if (sample_time == 0.0)
+    return;  // python-control's dt = 0: continuous time
+  throw ModelFileError(where,
+                       "the state space has the sample time " + name + " = " +
+                           detail::format_number(sample_time) +
+                           ": it is a discrete-time (z-domain) model, and cmfm-control evaluates "
+                           "continuous-time plants only",
+                       "give the continuous-time model: save it before c2d, or convert it back with d2c "
+                       "(MATLAB or Octave: d2c(sys, 'zoh')) and save it without '" +
+                           name + "'");
+}
+
 // A NamedSystem from the matrices and names of a state-space file (JSON or .mat), checked.
 control::NamedSystem state_space_of(const std::string& path, Eigen::MatrixXd a, Eigen::MatrixXd b,
                                     Eigen::MatrixXd c, Eigen::MatrixXd d, std::vector<std::string> inputs,
@@ -894,45 +915,115 @@ control::NamedSystem state_space_of(const std::string& path, Eigen::MatrixXd a, 
   return system;
 }
 
+// The 1-based line and column of the byte at the 0-based `offset` of `source`.
+SourceLocation location_of(const std::string& path, const std::string& source, std::size_t offset) {
+  SourceLocation where{path, 1, 1};
+  for (std::size_t i = 0; i < offset && i < source.size(); ++i) {
+    if (source[i] == '\n') {
+      ++where.line;
+      where.column = 1;
+    } else {
+      ++where.column;
+    }
+  }
+  return where;
+}
+
+// Where the key `"key":` of a JSON text is (its opening quote), or 1:1 when it is not there: the
+// parsed document keeps no positions (nlohmann 3.11), and a key is the place a reader looks for.
+SourceLocation key_location(const std::string& path, const std::string& source, const std::string& key) {
+  const std::string quoted = "\"" + key + "\"";
+  for (std::size_t at = source.find(quoted); at != std::string::npos; at = source.find(quoted, at + 1)) {
+    const std::size_t after = source.find_first_not_of(" \t\r\n", at + quoted.size());
+    if (after != std::string::npos && source[after] == ':')
+      return location_of(path, source, at);
+  }
+  return {path, 1, 1};
+}
+
+// nlohmann's DOM builder with the position of a failure kept: its parse_error gets the byte
+// offset for syntax errors, invalid UTF-8 and numbers out of the range of a double (1e400, which
+// json::parse throws as out_of_range, without a position).
+class PositionedDomParser {
+ public:
+  using json = nlohmann::json;
+  explicit PositionedDomParser(json& result) : dom_(result, false) {}
+  bool null() { return dom_.null(); }
+  bool boolean(bool value) { return dom_.boolean(value); }
+  bool number_integer(json::number_integer_t value) { return dom_.number_integer(value); }
+  bool number_unsigned(json::number_unsigned_t value) { return dom_.number_unsigned(value); }
+  bool number_float(json::number_float_t value, const json::string_t& text) {
+    return dom_.number_float(value, text);
+  }
+  bool string(json::string_t& value) { return dom_.string(value); }
+  bool binary(json::binary_t& value) { return dom_.binary(value); }
+  bool start_object(std::size_t size) { return dom_.start_object(size); }
+  bool key(json::string_t& value) { return dom_.key(value); }
+  bool end_object() { return dom_.end_object(); }
+  bool start_array(std::size_t size) { return dom_.start_array(size); }
+  bool end_array() { return dom_.end_array(); }
+  bool parse_error(std::size_t position, const std::string& /*token*/,
+                   const nlohmann::detail::exception& error) {
+    error_position = position;
+    // nlohmann quotes the bytes it read last: bytes outside printable ASCII (a stray 0xFF) as \xFF,
+    // so that the message itself is valid text.
+    for (const char c : std::string(error.what())) {
+      const auto byte = static_cast<unsigned char>(c);
+      if (byte >= 0x20 && byte < 0x7F) {
+        error_message += c;
+      } else {
+        const char digits[] = "0123456789ABCDEF";
+        error_message += std::string("\\x") + digits[byte >> 4] + digits[byte & 15];
+      }
+    }
+    return false;
+  }
+  std::size_t error_position = 0;  // bytes read when the error was found (1-based: the last one read)
+  std::string error_message;
+
+ private:
+  nlohmann::detail::json_sax_dom_parser<json> dom_;
+};
+
 }  // namespace
 
 control::NamedSystem read_state_space_json(const std::string& path) {
   const std::string source = read_text(path);
   nlohmann::json document;
-  try {
-    document = nlohmann::json::parse(source);
-  } catch (const nlohmann::json::parse_error& error) {
-    // byte offset -> line and column
-    int line = 1, column = 1;
-    for (std::size_t i = 0; i + 1 < error.byte && i < source.size(); ++i) {
-      if (source[i] == '\n') {
-        ++line;
-        column = 1;
-      } else {
-        ++column;
-      }
-    }
-    throw ModelFileError({path, line, column}, std::string("JSON syntax error: ") + error.what(),
-                         "give a file written by 'cmfm statespace -o model.json'");
+  PositionedDomParser parser(document);
+  if (!nlohmann::json::sax_parse(source, &parser)) {
+    const std::string message = parser.error_message.empty() ? "the parser stopped" : parser.error_message;
+    throw ModelFileError(
+        location_of(path, source, parser.error_position ? parser.error_position - 1 : 0),
+        "JSON error: " + message,
+        "give a file written by 'cmfm statespace -o model.json' (numbers within the range of a "
+        "double, text in UTF-8)");
   }
+  if (!document.is_object())
+    throw ModelFileError({path, 1, 1}, "the state-space file is not a JSON object",
+                         "give a file written by 'cmfm statespace -o model.json'");
   const auto matrix = [&](const char* key) {
     if (!document.contains(key) || !document[key].is_array())
-      throw ModelFileError({path, 1, 1}, std::string("the state-space file has no matrix '") + key + "'",
+      throw ModelFileError(key_location(path, source, key),
+                           std::string("the state-space file has no matrix '") + key + "' (a list of rows)",
                            "give a file written by 'cmfm statespace -o model.json'");
     const auto& rows = document[key];
     const Eigen::Index r = static_cast<Eigen::Index>(rows.size());
-    const Eigen::Index c = r ? static_cast<Eigen::Index>(rows[0].size()) : 0;
+    const Eigen::Index c = r && rows[0].is_array() ? static_cast<Eigen::Index>(rows[0].size()) : 0;
     Eigen::MatrixXd out(r, c);
     for (Eigen::Index i = 0; i < r; ++i) {
       const auto& row = rows[static_cast<std::size_t>(i)];
       if (!row.is_array() || static_cast<Eigen::Index>(row.size()) != c)
-        throw ModelFileError({path, 1, 1},
-                             std::string("the matrix '") + key + "' has rows of different lengths",
+        throw ModelFileError(key_location(path, source, key),
+                             std::string("the matrix '") + key + "' has rows of different lengths (row " +
+                                 std::to_string(i + 1) + ")",
                              "give a rectangular matrix as a list of rows");
       for (Eigen::Index j = 0; j < c; ++j) {
         if (!row[static_cast<std::size_t>(j)].is_number())
-          throw ModelFileError({path, 1, 1},
-                               std::string("the matrix '") + key + "' has an entry that is not a number",
+          throw ModelFileError(key_location(path, source, key),
+                               std::string("the matrix '") + key +
+                                   "' has an entry that is not a number (row " + std::to_string(i + 1) +
+                                   ", column " + std::to_string(j + 1) + ")",
                                "give numbers only");
         out(i, j) = row[static_cast<std::size_t>(j)].get<double>();
       }
@@ -941,17 +1032,29 @@ control::NamedSystem read_state_space_json(const std::string& path) {
   };
   const auto names = [&](const char* key) {
     if (!document.contains(key) || !document[key].is_array())
-      throw ModelFileError({path, 1, 1}, std::string("the state-space file has no list '") + key + "'",
+      throw ModelFileError(key_location(path, source, key),
+                           std::string("the state-space file has no list '") + key + "'",
                            "give a file written by 'cmfm statespace -o model.json'");
     std::vector<std::string> out;
     for (const auto& name : document[key]) {
       if (!name.is_string())
-        throw ModelFileError({path, 1, 1}, std::string("'") + key + "' has an entry that is not a string",
+        throw ModelFileError(key_location(path, source, key),
+                             std::string("'") + key + "' has an entry that is not a string",
                              "give the names as strings");
       out.push_back(name.get<std::string>());
     }
     return out;
   };
+  for (const char* name : kSampleTimeNames) {
+    if (document.contains(name)) {
+      const auto& value = document[name];
+      // A non-number (true: python-control's "discrete, unspecified") is discrete too.
+      refuse_discrete_time(key_location(path, source, name), name,
+                           value.is_number() ? value.get<double>()
+                           : value.is_null() ? 0.0
+                                             : 1.0);
+    }
+  }
   return state_space_of(path, matrix("A"), matrix("B"), matrix("C"), matrix("D"), names("input_names"),
                         names("output_names"));
 }
@@ -973,6 +1076,13 @@ control::NamedSystem read_state_space_mat(const std::string& path) {
                            "give A, B, C, D as matrices");
     return *value;
   };
+  for (const char* name : kSampleTimeNames) {
+    for (const auto& variable : variables) {
+      const auto* value = std::get_if<Eigen::MatrixXd>(&variable.value);
+      if (variable.name == name)
+        refuse_discrete_time({path, 1, 1}, name, value && value->size() == 1 ? (*value)(0, 0) : 1.0);
+    }
+  }
   const auto names = [&](const char* key) {
     const auto& value = find(key).value;
     if (const auto* list = std::get_if<std::vector<std::string>>(&value))
