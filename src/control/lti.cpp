@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "../balancing.hpp"
@@ -42,17 +43,6 @@ void check_same_sample_time(const StateSpaceModel& first, const StateSpaceModel&
 Complex frequency_variable(const StateSpaceModel& model, double frequency_hz) {
   const Complex s(0.0, 2 * M_PI * frequency_hz);
   return model.is_discrete() ? std::exp(s * model.sample_time) : s;
-}
-
-// C (x I - A)^-1 B + D; non-finite entries when x is a pole.
-Eigen::MatrixXcd response_at(const StateSpaceModel& model, Complex x) {
-  Eigen::MatrixXcd result = model.D.cast<Complex>();
-  if (model.states() == 0)
-    return result;
-  const Eigen::MatrixXcd resolvent =
-      x * Eigen::MatrixXcd::Identity(model.states(), model.states()) - model.A.cast<Complex>();
-  result += model.C.cast<Complex>() * resolvent.partialPivLu().solve(model.B.cast<Complex>());
-  return result;
 }
 
 Eigen::MatrixXd block_diagonal(const Eigen::MatrixXd& first, const Eigen::MatrixXd& second) {
@@ -360,6 +350,72 @@ class HessenbergResponse {
   Eigen::MatrixXcd input_, output_, matrix_, solution_;
 };
 
+// G(x) = (C V) diag(1 / (x - lambda_k)) (V^-1 B) + D from the eigendecomposition A = V Lambda V^-1
+// (of the balanced A, as above): O(n p m) per frequency after one O(n^3) decomposition, where the
+// Hessenberg solve costs O(n^2 m) per frequency. The grid refines every resonance (frequency_grid),
+// so it grows with n, and the Hessenberg solve made an evaluation cubic in n (600 states: minutes).
+// Only for a diagonalisable A whose eigenvectors are well conditioned: the modal sum's rounding
+// error is about kappa(V) eps relative to its terms, so kappa_1(V) <= 1e6 keeps it below 1e-10.
+class ModalResponse {
+ public:
+  // Nothing when A's eigenvectors are not well conditioned (a defective or nearly defective A).
+  static std::optional<ModalResponse> of(const StateSpaceModel& model) {
+    constexpr double kMaxCondition = 1e6;
+    const Eigen::VectorXd scale = detail::balancing(model.A);
+    const Eigen::MatrixXd balanced = scale.cwiseInverse().asDiagonal() * model.A * scale.asDiagonal();
+    const Eigen::EigenSolver<Eigen::MatrixXd> solver(balanced, true);
+    if (solver.info() != Eigen::Success)
+      return std::nullopt;
+    const Eigen::MatrixXcd vectors = solver.eigenvectors();
+    const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(vectors);
+    // 1 / kappa_1(V), estimated as LAPACK's xGECON does (Hager's method: O(n^2) after the LU).
+    if (!(lu.rcond() >= 1.0 / kMaxCondition))
+      return std::nullopt;
+    ModalResponse out;
+    out.d_ = model.D.cast<Complex>();
+    out.eigenvalues_ = solver.eigenvalues();
+    out.input_ = lu.solve((scale.cwiseInverse().asDiagonal() * model.B).cast<Complex>());
+    out.output_ = (model.C * scale.asDiagonal()).cast<Complex>() * vectors;
+    return out;
+  }
+
+  // Each entry as one sum over the modes (a product through Eigen's matrix kernels would cost more
+  // than the sum for the 1 x 1 channels the evaluation asks for).
+  Eigen::MatrixXcd at(Complex x) const {
+    const Eigen::ArrayXcd weights = (x - eigenvalues_.array()).inverse();
+    Eigen::MatrixXcd result = d_;
+    for (Eigen::Index i = 0; i < result.rows(); ++i) {
+      for (Eigen::Index j = 0; j < result.cols(); ++j)
+        result(i, j) += (output_.row(i).transpose().array() * weights * input_.col(j).array()).sum();
+    }
+    return result;
+  }
+
+ private:
+  Eigen::MatrixXcd d_, input_, output_;
+  Eigen::VectorXcd eigenvalues_;
+};
+
+// C (x I - A)^-1 B + D for `evaluations` values of x: modal where that pays (a decomposition of
+// some 35 n^3 flops against some 12 n^2 per Hessenberg solve: from about 3n evaluations; below 64
+// states the Hessenberg solve is cheap anyway) and A's eigenvectors allow it, else Hessenberg.
+class Response {
+ public:
+  Response(const StateSpaceModel& model, std::size_t evaluations) {
+    constexpr Eigen::Index kModalMinStates = 64;
+    const Eigen::Index n = model.states();
+    if (n >= kModalMinStates && evaluations > static_cast<std::size_t>(4 * n))
+      modal_ = ModalResponse::of(model);
+    if (!modal_)
+      hessenberg_.emplace(model);
+  }
+  Eigen::MatrixXcd at(Complex x) { return modal_ ? modal_->at(x) : hessenberg_->at(x); }
+
+ private:
+  std::optional<ModalResponse> modal_;
+  std::optional<HessenbergResponse> hessenberg_;
+};
+
 }  // namespace
 
 std::vector<Eigen::MatrixXcd> frequency_response(const StateSpaceModel& model,
@@ -367,7 +423,7 @@ std::vector<Eigen::MatrixXcd> frequency_response(const StateSpaceModel& model,
   validate(model, "frequency response");
   std::vector<Eigen::MatrixXcd> out;
   out.reserve(frequencies_hz.size());
-  HessenbergResponse response(model);
+  Response response(model, frequencies_hz.size());
   for (double frequency : frequencies_hz) {
     if (!std::isfinite(frequency)) {
       throw InputError("frequency response", "a frequency is not finite", "give finite frequencies [Hz]");
@@ -458,12 +514,13 @@ StabilityMargins margins_of(const StateSpaceModel& loop, const MarginOptions& op
                      "give 0 < min_frequency_hz < max_frequency_hz (below Nyquist for a discrete loop)");
   }
 
-  const auto loop_at = [&](double f) { return response_at(loop, frequency_variable(loop, f))(0, 0); };
-  const auto imaginary = [&](double f) { return loop_at(f).imag(); };
-  const auto log_magnitude = [&](double f) { return std::log(std::abs(loop_at(f))); };
-
   const int points =
       std::max(2, static_cast<int>(std::ceil(options.points_per_decade * std::log10(f_max / f_min))) + 1);
+  // One decomposition for the grid and the bisections, not an O(n^3) LU per frequency.
+  Response response(loop, static_cast<std::size_t>(points));
+  const auto loop_at = [&](double f) { return response.at(frequency_variable(loop, f))(0, 0); };
+  const auto imaginary = [&](double f) { return loop_at(f).imag(); };
+  const auto log_magnitude = [&](double f) { return std::log(std::abs(loop_at(f))); };
   std::vector<double> grid(static_cast<std::size_t>(points));
   std::vector<Complex> values(grid.size());
   for (int k = 0; k < points; ++k) {
