@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Builds cmfm (Release, GCC, warnings as errors) and runs the whole test suite; then builds it once
 # more with clang, AddressSanitizer + UndefinedBehaviorSanitizer and the libFuzzer instrumentation,
-# runs the suite again under the sanitizers and the model and evaluation loaders under libFuzzer
-# (60 s and 30 s). Each phase prints its start time in seconds.
+# runs the suite again under the sanitizers and the model and evaluation loaders and the JSON and
+# .mat state-space readers under libFuzzer (60 s, 30 s, 20 s, 20 s). Each phase prints its start
+# time in seconds.
 # Usage: bash scripts/test.sh [--no-sanitize]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -42,6 +43,27 @@ if [ "${1:-}" != "--no-sanitize" ]; then
   corpus=$(mktemp -d)
   cp examples/control/*.yaml tests/bad_evaluations/*.yaml "$corpus"/
   ./build-sanitize/tests/fuzz/fuzz_evaluation_loader -max_total_time=30 -timeout=10 -rss_limit_mb=4096 \
+    -print_final_stats=1 "$corpus" 2>&1 | tail -n 12
+  rm -rf "$corpus"
+  phase "the JSON state-space reader for 20 s, seeded with the window plant"
+  corpus=$(mktemp -d)
+  cp examples/control/*.json "$corpus"/
+  ./build-sanitize/tests/fuzz/fuzz_state_space_json -max_total_time=20 -timeout=10 -rss_limit_mb=4096 \
+    -print_final_stats=1 "$corpus" 2>&1 | tail -n 12
+  rm -rf "$corpus"
+  # -rss_limit_mb 2048: the reader must not allocate what a header only claims.
+  phase "the .mat reader for 20 s, seeded with the window plant as SciPy writes it (plain and compressed)"
+  corpus=$(mktemp -d)
+  "$python" - "$corpus" <<'PYTHON'
+import json, sys
+import numpy as np, scipy.io
+plant = json.load(open("examples/control/window_state_space.json"))
+variables = {key: np.array(plant[key], dtype=float) for key in "ABCD"}
+variables.update({key: np.array(plant[key], dtype=object) for key in ("input_names", "output_names")})
+for compressed in (False, True):
+    scipy.io.savemat(f"{sys.argv[1]}/window_{int(compressed)}.mat", variables, do_compression=compressed)
+PYTHON
+  ./build-sanitize/tests/fuzz/fuzz_mat_reader -max_total_time=20 -timeout=10 -rss_limit_mb=2048 \
     -print_final_stats=1 "$corpus" 2>&1 | tail -n 12
   rm -rf "$corpus"
 fi
