@@ -116,7 +116,7 @@ def test_files_over_64_mib_are_refused_from_their_size(cmfm_control, tmp_path, n
 
 @pytest.mark.parametrize("text, where, message", [
     # 1e400 overflows a double: nlohmann throws out_of_range (no position) unless asked by SAX.
-    ('{"A": [[0, 1e400]]}', "1:16", "number overflow parsing '1e400'"),
+    ('{"A": [[0, 1e400]]}', "1:12", "number overflow parsing '1e400'"),
     ('{\n "A": [[NaN]]}', "2:9", "syntax error"),
     ('{\n "A": [[1, -Infinity]]}', "2:13", "syntax error"),
     ('{"A": [], "input_names": ["a\xff"]}', "1:29", "ill-formed UTF-8 byte; last read: '\"a\\xFF'"),
@@ -296,3 +296,24 @@ def test_a_300_state_plant_gives_numpy_s_transmissibility_open_and_closed(cmfm_c
         20 * math.log10(abs(open_loop)), abs=1e-6)
     assert values["damped"]["attenuation_at_actuation_db"] == pytest.approx(
         20 * math.log10(abs(closed_loop) / abs(open_loop)), abs=1e-6)
+
+
+# ---- mutated .mat and JSON files: read or refused, never a crash or a hang ---------------------
+
+@pytest.mark.parametrize("compressed", [False, True])
+def test_mutated_state_space_files_end_with_exit_0_1_or_2(cmfm_control, tmp_path, compressed):
+    """A small mutation fuzzer with a fixed seed (the libFuzzer targets go further, see
+    scripts/test.sh): bytes of a SciPy .mat and of the JSON overwritten at random; each run must end
+    with 0, 1 or 2 (a signal is a negative return code) and within the timeout."""
+    scipy.io.savemat(tmp_path / "good.mat", stage_mat_variables(), do_compression=compressed)
+    sources = {"plant.mat": (tmp_path / "good.mat").read_bytes(), "plant.json": stage_json().encode()}
+    rng = np.random.default_rng(13)
+    for name, good in sources.items():
+        path = evaluation(tmp_path, name)
+        for _ in range(12):
+            mutant = bytearray(good)
+            for at in rng.integers(0, len(mutant), size=int(rng.integers(1, 8))):
+                mutant[at] = int(rng.integers(0, 256))
+            (tmp_path / name).write_bytes(bytes(mutant))
+            result = subprocess.run([cmfm_control, str(path)], capture_output=True, timeout=20)
+            assert result.returncode in (0, 1, 2), (name, bytes(mutant), result.stderr)

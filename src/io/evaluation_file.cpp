@@ -962,9 +962,11 @@ class PositionedDomParser {
   bool end_object() { return dom_.end_object(); }
   bool start_array(std::size_t size) { return dom_.start_array(size); }
   bool end_array() { return dom_.end_array(); }
-  bool parse_error(std::size_t position, const std::string& /*token*/,
-                   const nlohmann::detail::exception& error) {
-    error_position = position;
+  bool parse_error(std::size_t position, const std::string& token, const nlohmann::detail::exception& error) {
+    // A number out of range (406) is reported after it is read whole: point at its first digit.
+    constexpr int kNumberOverflow = 406;
+    error_position =
+        error.id == kNumberOverflow && position >= token.size() ? position - token.size() + 1 : position;
     // nlohmann quotes the bytes it read last: bytes outside printable ASCII (a stray 0xFF) as \xFF,
     // so that the message itself is valid text.
     for (const char c : std::string(error.what())) {
