@@ -10,7 +10,7 @@ packages=(
   libsuitesparse-dev                      # CHOLMOD (sparse Cholesky) and KLU; UMFPACK is not linked
   libyaml-cpp-dev libmuparser-dev         # model files and expressions
   libcli11-dev nlohmann-json3-dev         # command line, JSON output
-  libmatio-dev                            # MATLAB .mat export
+  libmatio-dev zlib1g-dev                 # MATLAB .mat export; compressed .mat variables read
   libgtest-dev libgmock-dev               # tests
   python3 python3-venv                    # the project's virtual environment .venv/ (below)
 )
