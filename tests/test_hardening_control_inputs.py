@@ -149,20 +149,43 @@ def test_a_json_state_space_with_a_bad_entry_names_its_key_position(cmfm_control
 
 # ---- .mat files: every size checked against the bytes there -----------------------------------
 
-def mat_header():
+def mat_header(order="<"):
+    """The 128-byte v5 header; `order` ">" for a big-endian writer (version and mark swapped)."""
     text = b"MATLAB 5.0 MAT-file, crafted by tests/test_hardening_control_inputs.py"
-    return text.ljust(116, b" ") + bytes(8) + struct.pack("<H", 0x0100) + b"IM"
+    return text.ljust(116, b" ") + bytes(8) + struct.pack(f"{order}H", 0x0100) + struct.pack(f"{order}H", 0x4D49)
 
 
-def element(data_type, data):
-    return struct.pack("<II", data_type, len(data)) + data + bytes(-len(data) % 8)
+def element(data_type, data, order="<"):
+    return struct.pack(f"{order}II", data_type, len(data)) + data + bytes(-len(data) % 8)
 
 
-def matrix_element(name, rows, cols, values, data_type=9, value_format="d"):
+def array_element(name, array_class, dims, data_type, payload, order="<"):
+    content = (element(6, struct.pack(f"{order}II", array_class, 0), order)
+               + element(5, struct.pack(f"{order}{len(dims)}i", *dims), order)
+               + element(1, name.encode(), order) + element(data_type, payload, order))
+    return struct.pack(f"{order}II", 14, len(content)) + content
+
+
+def matrix_element(name, rows, cols, values, data_type=9, value_format="d", order="<"):
     """A miMATRIX of class double whose dimensions say rows x cols and whose data holds `values`."""
-    content = (element(6, struct.pack("<II", 6, 0)) + element(5, struct.pack("<ii", rows, cols))
-               + element(1, name.encode()) + element(data_type, struct.pack(f"<{len(values)}{value_format}", *values)))
-    return struct.pack("<II", 14, len(content)) + content
+    return array_element(name, 6, (rows, cols), data_type,
+                         struct.pack(f"{order}{len(values)}{value_format}", *values), order)
+
+
+def test_a_big_endian_mat_plant_gives_the_closed_form(cmfm_control, tmp_path):
+    # MATLAB on a big-endian machine: "MI" at byte 126, every tag and value big-endian; the names
+    # as 1 x 2 char arrays of 16-bit code units (MATLAB's own char type).
+    body = mat_header(">")
+    for name, matrix in (("A", STAGE_A), ("B", STAGE_B), ("C", STAGE_C), ("D", STAGE_D)):
+        values = [v for column in zip(*matrix) for v in column]     # column-major, as MATLAB stores it
+        body += matrix_element(name, len(matrix), len(matrix[0]), values, order=">")
+    for name, text in (("input_names", "a0"), ("output_names", "a1")):
+        body += array_element(name, 4, (1, 2), 4, struct.pack(">2H", *map(ord, text)), ">")
+    assert body[126:128] == b"MI"
+    (tmp_path / "plant.mat").write_bytes(body)
+    result = run(cmfm_control, evaluation(tmp_path, "plant.mat"), "--json")
+    values = json.loads(result.stdout)["strategies"][0]["values"]
+    assert values["attenuation_at_actuation_db"] == pytest.approx(closed_form_attenuation_db(), abs=1e-6)
 
 
 def test_a_mat_file_whose_header_claims_400_million_values_is_refused_before_allocating(cmfm_control, tmp_path):
