@@ -1,8 +1,9 @@
 """cmfm-control's input files, hostile and huge: the evaluation YAML, the state-space .json and .mat
 plant files and the PSD CSV must end at once with exit status 2 and a message that names the file
 (and a line:column where the file has lines) when they are FIFOs, too large, or claim more than they
-hold; a SciPy-written compressed .mat and a 600-state plant are read and evaluated correctly
-(checked against numpy). Every run has a timeout: a hang fails the test instead of blocking it.
+hold; SciPy-written (also compressed) and big-endian .mat files and a 300-state plant are read and
+evaluated correctly (checked against closed forms and numpy). Every run has a timeout: a hang fails
+the test instead of blocking it.
 """
 import json
 import math
