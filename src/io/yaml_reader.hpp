@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <map>
 #include <set>
@@ -123,8 +124,7 @@ class YamlReader {
     } else {
       try {
         mu::Parser parser;
-        for (const auto& [name, parameter] : parameters_)
-          parser.DefineConst(name, parameter);
+        define_named_parameters(parser, expression);
         parser.DefineConst("pi", M_PI);
         parser.SetExpr(expression);
         result = parser.Eval();
@@ -188,6 +188,29 @@ class YamlReader {
   }
 
  private:
+  // Defines in `parser` the parameters whose names occur in `expression`, not all of them: a
+  // definition costs microseconds, and defining every parameter for every number made n chained
+  // parameters (p2: p1+1, ...) cost O(n^2) (10 000 took minutes). Every maximal run of letters,
+  // digits and _ that is a parameter's name is defined, so the parser sees the same names as
+  // before for this expression (a run inside a number such as 'e5' in 1e5 is no parameter, or if
+  // it is, defining it changes nothing); unknown names stay undefined and give muparser's error.
+  void define_named_parameters(mu::Parser& parser, const std::string& expression) const {
+    auto is_name_character = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+    for (std::size_t begin = 0; begin < expression.size();) {
+      if (!is_name_character(expression[begin])) {
+        ++begin;
+        continue;
+      }
+      std::size_t end = begin;
+      while (end < expression.size() && is_name_character(expression[end]))
+        ++end;
+      const auto it = parameters_.find(expression.substr(begin, end - begin));
+      if (it != parameters_.end())
+        parser.DefineConst(it->first, it->second);
+      begin = end;
+    }
+  }
+
   const std::map<std::string, double>& parameters_;
   std::string format_document_;
 };
