@@ -44,12 +44,15 @@ struct LoadOptions {
   std::map<std::string, double> parameter_overrides;
   /// Treat warnings about implausible values as errors.
   bool strict = false;
-  /// Largest accepted file size [bytes].
-  std::size_t max_file_size = 64u << 20;
-  /// Largest number of elements one tube path may be discretised into (its polyline length over
-  /// max_element_length): a guard against a unit slip (mm for m) that would exhaust memory. The
+  /// Largest accepted size [bytes] of the model file and its includes together. yaml-cpp's tree
+  /// takes up to about 240 bytes of memory and 2.5 us per byte of dense YAML ([0,0,0,...]): at
+  /// 4 MiB that is about 1 GB and 10 s on a loaded 2-core machine (docs/model-format.md §17).
+  std::size_t max_file_size = 4u << 20;
+  /// Largest number of elements of the model, explicit ones and those of tube paths together: a
+  /// guard against a unit slip (mm for m) or YAML aliases of a tube that would exhaust memory.
+  /// Loading and assembling 2e5 elements (1.2e6 DOFs) takes about 3 GB (BENCHMARKS.md). The
   /// loader's fuzz target lowers it so that it tests parsing, not large meshes.
-  double max_elements = 2e6;
+  double max_elements = 2e5;
 };
 
 /// Operating point of the meter: mass flow [kg/s] and gauge pressure [Pa].

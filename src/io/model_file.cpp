@@ -12,6 +12,7 @@
 #include <functional>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "../format.hpp"
 #include "../input_file.hpp"
@@ -39,6 +40,11 @@ using detail::suggestion;
 
 constexpr int kFormatVersion = 1;
 
+// Points of one tube path: real meters have a few dozen corners; the self-intersection check is
+// quadratic in them, and with the element limit this bounds it to kMaxPathPoints * max_elements
+// segment pairs over the whole model.
+constexpr std::size_t kMaxPathPoints = 1000;
+
 using detail::Located;
 
 class Loader : private detail::YamlReader {
@@ -58,6 +64,10 @@ class Loader : private detail::YamlReader {
 
   // ---- documents and includes --------------------------------------------------------------
   void read_document(const std::string& source, const std::string& file, std::vector<std::string>& stack);
+  void check_include_depth(const Located& item, const std::string& relative, std::size_t depth) const;
+  struct AliasCount;
+  double expanded_size(const Located& value, const Located& blame, AliasCount& count) const;
+  std::string read_included_file(const Located& item, const std::string& path);
   YAML::Node parse(const std::string& text, const std::string& file) const;
 
   // ---- building ----------------------------------------------------------------------------
@@ -97,6 +107,10 @@ class Loader : private detail::YamlReader {
     }
   }
   Attachment attachment(const Located& value, const std::string& what);
+  std::size_t element_count() const;
+  void check_element_budget(const Located& key, const std::string& what, double added) const;
+  void check_tube_size(const Located& key, const Located& value, const TubePath& path,
+                       double polyline_length) const;
   void add_node(const std::string& name, const Vector3& position, const Located& where_defined);
   void plausibility_of_section(const Located& value, const Section& section);
 
@@ -107,6 +121,7 @@ class Loader : private detail::YamlReader {
   ModelFile result_;
   std::vector<Located> documents_;
   std::set<std::string> included_;
+  std::size_t bytes_read_ = 0;  // of the model file and its includes, against options_.max_file_size
   std::map<std::string, std::size_t> materials_, sections_, fluids_, nodes_;
 };
 
@@ -247,6 +262,90 @@ std::string read_file(const std::string& path, const SourceLocation& from, std::
   }
 }
 
+// YAML aliases (*name) share the anchored node, so yaml-cpp's tree stays small, but the loader
+// visits a shared node once for every use: aliases of aliases grow the work exponentially (ten
+// levels of ten aliases are 10^10 visits). The nodes that all aliases of a file bring in are
+// counted before the file is used and limited to this, a hundred times what a hand-written model
+// could share sensibly; an alias inside the node it names (&a [*a]) makes a cycle and is refused.
+constexpr double kMaxAliasedNodes = 1e5;
+
+// Memo of expanded_size by node. yaml-cpp gives a node no public identity, so a node is named by its
+// mark and type (a block mapping has the mark of its first key, a scalar of another type); an alias
+// shares the mark of its anchor.
+struct Loader::AliasCount {
+  using Key = std::tuple<int, int, int>;
+  static Key key_of(const YAML::Node& node) {
+    return {node.Mark().line, node.Mark().column, static_cast<int>(node.Type())};
+  }
+  std::map<Key, double> size;  // expanded node count of each node seen
+  std::set<Key> open;          // the nodes being counted (their ancestors): met again, a cycle
+  double brought_in = 0;       // nodes that aliases repeat
+};
+
+// The number of nodes in `value` with every alias expanded. `blame` is the nearest place that
+// belongs to the use rather than to the anchor (the key of a mapping entry, else the enclosing
+// collection): refusals are reported there, at the alias's line.
+double Loader::expanded_size(const Located& value, const Located& blame, AliasCount& count) const {
+  const AliasCount::Key key = AliasCount::key_of(value.node);
+  if (count.open.count(key)) {
+    fail(blame, "a YAML alias here refers to the node that contains it (a cycle)",
+         "remove the alias (*name) or point it to a node outside the anchored one (&name)");
+  }
+  if (const auto it = count.size.find(key); it != count.size.end()) {
+    count.brought_in += it->second;
+    if (count.brought_in > kMaxAliasedNodes) {
+      fail(blame,
+           "YAML aliases (*name) up to here repeat more than " + detail::format_number(kMaxAliasedNodes, 3) +
+               " YAML nodes",
+           "write the repeated parts out, or use parameters and includes instead of many aliases");
+    }
+    return it->second;
+  }
+  count.open.insert(key);
+  double size = 1;
+  if (value.node.IsMap()) {
+    for (const auto& entry : value.node) {
+      const Located entry_key{entry.first, value.file};
+      size += expanded_size(entry_key, entry_key, count) +
+              expanded_size({entry.second, value.file}, entry_key, count);
+    }
+  } else if (value.node.IsSequence()) {
+    for (const auto& item : value.node)
+      size += expanded_size({item, value.file}, blame, count);
+  }
+  count.open.erase(key);
+  count.size.emplace(key, size);
+  return size;
+}
+
+// Includes nest at most this deep (the model file is level 1): each level is a recursion of
+// read_document with its YAML tree, and a chain some thousands deep overflowed the stack. Real
+// models nest two or three levels.
+constexpr std::size_t kMaxIncludeDepth = 32;
+
+void Loader::check_include_depth(const Located& item, const std::string& relative, std::size_t depth) const {
+  if (depth >= kMaxIncludeDepth) {
+    fail(item,
+         "including '" + relative + "' nests includes more than " + std::to_string(kMaxIncludeDepth) +
+             " levels deep",
+         "include the files side by side from one file (include: [a.yaml, b.yaml]) instead of in a chain");
+  }
+}
+
+// An include, read within what is left of the size limit, which holds for the model file and all
+// its includes together (else many files, each below the limit, add up without bound).
+std::string Loader::read_included_file(const Located& item, const std::string& path) {
+  std::string text = read_file(path, where(item), options_.max_file_size);
+  bytes_read_ += text.size();
+  if (bytes_read_ > options_.max_file_size) {
+    fail(item,
+         "with '" + path + "' the model file and its includes are " + std::to_string(bytes_read_) +
+             " bytes, more than the limit of " + std::to_string(options_.max_file_size) + " bytes",
+         "a model file describes geometry, not meshes: use tube paths with max_element_length");
+  }
+  return text;
+}
+
 void Loader::read_document(const std::string& source, const std::string& file,
                            std::vector<std::string>& stack) {
   const YAML::Node root = parse(source, file);
@@ -265,6 +364,8 @@ void Loader::read_document(const std::string& source, const std::string& file,
   }
   if (!root.IsMap())
     fail(doc, "the top level of a model file must be a mapping", "start the file with 'cmfm_model: 1'");
+  AliasCount alias_count;
+  expanded_size(doc, doc, alias_count);
   check_keys(doc, "the model file", kTopLevelKeys, {"cmfm_model"});
   const Located version = child(doc, "cmfm_model");
   if (number(version, "cmfm_model (the format version)") != kFormatVersion) {
@@ -286,7 +387,8 @@ void Loader::read_document(const std::string& source, const std::string& file,
       }
       if (!included_.insert(canonical).second)
         return;  // each file is read once (diamond includes)
-      read_document(read_file(path, where(item), options_.max_file_size), path, stack);
+      check_include_depth(item, relative, stack.size());
+      read_document(read_included_file(item, path), path, stack);
     };
     if (includes.node.IsSequence()) {
       for (const auto& item : includes.node)
@@ -477,12 +579,57 @@ struct BeamOptions {
   bool rotary_inertia = true;
 };
 
+std::size_t Loader::element_count() const {
+  const Model& model = result_.model;
+  return model.beams().size() + model.tubes().size() + model.trusses().size();
+}
+
+// The model's elements (explicit ones and those of tube paths) must stay within
+// options_.max_elements, a limit at which `cmfm check` still ends within 20 s and 3 GiB (see
+// docs/model-format.md §17). Refused at the entry's name: for a tube that is a YAML alias (t2: *t1)
+// that is the alias's line, the place where the repetition was asked for.
+void Loader::check_element_budget(const Located& key, const std::string& what, double added) const {
+  const double total = static_cast<double>(element_count()) + added;
+  if (total > options_.max_elements) {
+    fail(key,
+         what + " brings the model to " + detail::format_number(total, 3) +
+             " elements, more than the limit of " + detail::format_number(options_.max_elements, 3),
+         "use fewer or longer elements (max_element_length); a YAML alias (*name) repeats all of a tube");
+  }
+}
+
+// Checks made before a tube path is discretised, so that its work stays bounded: the corner count
+// (the self-intersection check compares every pair of segments, O(corners^2)), and the element
+// count, estimated from the polyline and the bends, within the limit by itself and with the
+// elements before it.
+void Loader::check_tube_size(const Located& key, const Located& value, const TubePath& path,
+                             double polyline_length) const {
+  const std::string what = "tube '" + key.node.Scalar() + "'";
+  if (path.corners.size() > kMaxPathPoints) {
+    fail(child(value, "path"),
+         what + " path has " + std::to_string(path.corners.size()) + " points, more than the limit of " +
+             std::to_string(kMaxPathPoints),
+         "describe the path by its corners and bend radii, not point by point");
+  }
+  const std::size_t inner = path.corners.size() >= 2 ? path.corners.size() - 2 : 0;
+  const double estimate =
+      polyline_length / path.max_element_length + static_cast<double>(inner) * path.elements_per_bend;
+  if (!(estimate <= options_.max_elements)) {
+    fail(child(value, "max_element_length"),
+         what + " would have about " + detail::format_number(estimate, 3) + " elements (limit " +
+             detail::format_number(options_.max_elements, 3) + ")",
+         "choose a larger max_element_length");
+  }
+  check_element_budget(key, what, estimate);
+}
+
 void Loader::build_elements() {
   for (const auto& entry : entries("elements")) {
     const Located& key = entry.first;
     const Located& value = entry.second;
     const std::string name = key.node.Scalar();
     const std::string what = "element '" + name + "'";
+    check_element_budget(key, what, 1);
     require_map(value, what);
     if (!has(value, "type"))
       fail(value, what + " lacks the key 'type'", "add 'type: beam', 'tube' or 'truss'");
@@ -615,12 +762,7 @@ void Loader::build_tubes() {
     double polyline_length = 0;
     for (std::size_t i = 0; i + 1 < path.corners.size(); ++i)
       polyline_length += (path.corners[i + 1] - path.corners[i]).norm();
-    if (polyline_length / path.max_element_length > options_.max_elements) {
-      fail(child(value, "max_element_length"),
-           what + " would have about " + detail::format_number(polyline_length / path.max_element_length, 3) +
-               " elements (limit " + detail::format_number(options_.max_elements, 3) + ")",
-           "choose a larger max_element_length");
-    }
+    check_tube_size(key, value, path, polyline_length);
     // Generic sections have no diameter: they are still checked for crossing centre lines.
     double clearance = 1e-9 * polyline_length;
     const Section& tube_section = result_.model.sections()[section];
@@ -650,6 +792,7 @@ void Loader::build_tubes() {
     const DiscretisedPath discrete = path.stations.empty()
                                          ? without_stations
                                          : at(corners, [&] { return discretise(path, name, clearance); });
+    check_element_budget(key, what, static_cast<double>(discrete.points.size() - 1));
 
     // Ends: casing, fixed, free, or the name of an existing node at the path's end point.
     std::string ends[2] = {"free", "free"};
@@ -1098,6 +1241,7 @@ void Loader::build_damping_and_operating_point() {
 
 ModelFile Loader::load(const std::string& text, const std::string& file) {
   std::vector<std::string> stack;
+  bytes_read_ = text.size();
   read_document(text, file, stack);
   build_parameters();
   build_materials();

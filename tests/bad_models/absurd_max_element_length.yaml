@@ -1,4 +1,4 @@
-# expect: about 1e+300 elements (limit 2e+06)
+# expect: about 1e+300 elements (limit 2e+05)
 # expect-line: 22
 # expect-column: 25
 # A ratio beyond the range of an integer (found by libFuzzer: the count was cast to long).
