@@ -45,12 +45,12 @@ struct LoadOptions {
   /// Treat warnings about implausible values as errors.
   bool strict = false;
   /// Largest accepted size [bytes] of the model file and its includes together. yaml-cpp's tree
-  /// takes up to about 240 bytes of memory and 2.5 us per byte of dense YAML ([0,0,0,...]): at
-  /// 4 MiB that is about 1 GB and 10 s on a loaded 2-core machine (docs/model-format.md §17).
+  /// takes up to about 270 bytes of memory and 1 us of CPU per byte of dense YAML ([0,0,0,...]):
+  /// at 4 MiB that is 1.1 GB and 4.4 s CPU on the 2-core machine (docs/model-format.md §17).
   std::size_t max_file_size = 4u << 20;
   /// Largest number of elements of the model, explicit ones and those of tube paths together: a
   /// guard against a unit slip (mm for m) or YAML aliases of a tube that would exhaust memory.
-  /// Loading and assembling 2e5 elements (1.2e6 DOFs) takes about 3 GB (BENCHMARKS.md). The
+  /// `cmfm check` of 2e5 elements (1.2e6 DOFs) peaked at 3.0 GB (docs/model-format.md §17). The
   /// loader's fuzz target lowers it so that it tests parsing, not large meshes.
   double max_elements = 2e5;
 };
