@@ -189,6 +189,15 @@ def test_path_with_a_thousand_points_loads(cmfm, tmp_path):
     assert json.loads(out)["tube_elements"] == 999
 
 
+def test_tube_with_more_than_a_thousand_named_points_is_refused_at_points(cmfm, tmp_path):
+    # 1001 'at' points, each searched among all nodes of the tube: refused before the search.
+    named = "".join(f"      p{k}: {{at: [{k * 1e-3}, 0, 0]}}\n" for k in range(1001))
+    path = tmp_path / "named.yaml"
+    path.write_text(HEAD + "tubes:\n" + tube("t", "[[0,0,0],[1,0,0]]", "1e-3") + "    points:\n" + named)
+    assert_refused_at(run_bounded(cmfm, "check", path), "named.yaml", 17,
+                      ["tube 't' has 1001 named points, more than the limit of 1000"])
+
+
 def test_nested_aliases_are_refused_at_the_alias(cmfm, tmp_path):
     # "Billion laughs": each level repeats the one before ten times. A level-k list has
     # n_k = 1 + 10 n_(k-1) = (10^(k+2) - 1) / 9 nodes (n_0 = 11), so the aliases of level k bring

@@ -44,6 +44,10 @@ constexpr int kFormatVersion = 1;
 // quadratic in them, and with the element limit this bounds it to kMaxPathPoints * max_elements
 // segment pairs over the whole model.
 constexpr std::size_t kMaxPathPoints = 1000;
+// Named points of one tube: an 'at' point is found by a search over all of the tube's nodes, so
+// the work is their product (1e5 points on a tube of 2e5 elements took minutes). Sensors and
+// actuators need a handful.
+constexpr std::size_t kMaxNamedPoints = 1000;
 
 using detail::Located;
 
@@ -741,6 +745,12 @@ void Loader::build_tubes() {
     if (has(value, "points")) {
       const Located points = child(value, "points");
       require_map(points, what + " points");
+      if (points.node.size() > kMaxNamedPoints) {
+        fail(points,
+             what + " has " + std::to_string(points.node.size()) + " named points, more than the limit of " +
+                 std::to_string(kMaxNamedPoints),
+             "name only the points that sensors, actuators and bushings use");
+      }
       for (const auto& entry : points.node) {
         const Located point{entry.second, value.file};
         const std::string point_name = entry.first.Scalar();
