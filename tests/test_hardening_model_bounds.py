@@ -72,9 +72,9 @@ def write_include_chain(directory, levels):
 
 
 def test_include_chain_thousands_deep_is_refused_at_the_include(cmfm, tmp_path):
-    # 3000 levels overflowed the stack before; the limit is 32 levels (the model file is level 1),
-    # so the include on line 2 of f31.yaml (the 32nd file) is the one refused.
-    status, out, err = result = run_bounded(cmfm, "check", write_include_chain(tmp_path, 3000))
+    # 20 000 levels overflowed the stack before (exit 139 in Release); the limit is 32 levels (the
+    # model file is level 1), so the include on line 2 of f31.yaml (the 32nd file) is refused.
+    result = run_bounded(cmfm, "check", write_include_chain(tmp_path, 20000))
     assert_refused_at(result, "f31.yaml", 2, ["nests includes more than 32 levels deep", "side by side"])
 
 
