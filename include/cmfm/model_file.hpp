@@ -49,12 +49,15 @@ struct LoadOptions {
   std::map<std::string, std::string> parameter_expressions;
   /// Treat warnings about implausible values as errors.
   bool strict = false;
-  /// Largest accepted file size [bytes].
-  std::size_t max_file_size = 64u << 20;
-  /// Largest number of elements one tube path may be discretised into (its polyline length over
-  /// max_element_length): a guard against a unit slip (mm for m) that would exhaust memory. The
+  /// Largest accepted size [bytes] of the model file and its includes together. yaml-cpp's tree
+  /// takes up to about 270 bytes of memory and 1 us of CPU per byte of dense YAML ([0,0,0,...]):
+  /// at 4 MiB that is 1.1 GB and 4.4 s CPU on the 2-core machine (docs/model-format.md §17).
+  std::size_t max_file_size = 4u << 20;
+  /// Largest number of elements of the model, explicit ones and those of tube paths together: a
+  /// guard against a unit slip (mm for m) or YAML aliases of a tube that would exhaust memory.
+  /// `cmfm check` of 2e5 elements (1.2e6 DOFs) peaked at 3.0 GB (docs/model-format.md §17). The
   /// loader's fuzz target lowers it so that it tests parsing, not large meshes.
-  double max_elements = 2e6;
+  double max_elements = 2e5;
 };
 
 /// Operating point of the meter: mass flow [kg/s] and gauge pressure [Pa].
