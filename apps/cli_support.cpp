@@ -51,24 +51,50 @@ std::pair<cmfm::ModelFile, cmfm::System> load_and_assemble(const Common& common,
   return {std::move(file), std::move(system)};
 }
 
+int largest_mode_count(const cmfm::System& system) {
+  return std::max(0, std::min<int>(kMaxModes, static_cast<int>(system.size()) - 1));
+}
+
+std::string mode_bound_reason(const cmfm::System& system) {
+  return "the model has " + std::to_string(system.size()) +
+         " free DOFs (at most one fewer modes) and the eigensolver handles at most " +
+         std::to_string(kMaxModes) + " modes in seconds";
+}
+
+void check_at_most(const std::string& option, int value, int largest, const std::string& why) {
+  if (value > largest) {
+    throw cmfm::InputError(option + " " + std::to_string(value),
+                           "is more than this model allows: " + why + "; the largest allowed value is " +
+                               std::to_string(largest),
+                           "give " + option + " " + std::to_string(largest) + " or less");
+  }
+}
+
 Reduced reduce_model(const cmfm::System& system, double pressure, const BasisArgs& args, int wanted,
                      Progress& progress) {
-  if (args.modes < 0 || args.correction < 0) {
-    throw cmfm::InputError("--basis / --correction", "must not be negative",
+  if (args.modes < 0 || args.correction.value_or(0) < 0) {
+    throw cmfm::InputError(args.modes_option + " / --correction", "must not be negative",
                            "give a number of modes, or 0 for the default");
   }
-  const int available = static_cast<int>(system.size()) - 1;
+  const int largest = largest_mode_count(system);
+  check_at_most(args.modes_option, args.modes, largest, mode_bound_reason(system));
   cmfm::ModalOptions options;
-  options.count = std::min(available, args.modes > 0 ? args.modes : std::max(20, 2 * wanted));
+  options.count = args.modes > 0 ? args.modes : std::min(largest, std::max(20, 2 * wanted));
+  if (args.correction) {
+    check_at_most("--correction", *args.correction, options.count,
+                  "it corrects the first N of the " + std::to_string(options.count) + " basis modes");
+  }
+  const int corrected = args.correction ? *args.correction : std::min(options.count, wanted + 1);
   options.pressure = pressure;
-  options.coriolis_correction = args.correction;
+  options.coriolis_correction = corrected;
+  options.coriolis_correction_terms = args.correction_terms;
   progress.stage("solving for " + std::to_string(options.count) + " undamped modes");
   Reduced out;
   out.modes = cmfm::undamped_modes(system, options, progress.callback());
-  const int corrected = std::min(args.correction, out.modes.count());
   progress.stage("projecting");
   const Eigen::MatrixXd basis =
       cmfm::coriolis_corrected_basis(system, out.modes, corrected, progress.callback());
+  out.corrected_modes = corrected;
   out.correction_vectors = static_cast<int>(basis.cols()) - out.modes.count();
   out.model = cmfm::reduce(system, basis);
   return out;

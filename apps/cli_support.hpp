@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -90,11 +91,37 @@ void print_warnings(const cmfm::ModelFile& file);
 cmfm::Matrix6 rigid_mass(const cmfm::System& system);
 /// Loads the model file (printing its warnings) and assembles it.
 std::pair<cmfm::ModelFile, cmfm::System> load_and_assemble(const Common& common, Progress& progress);
+/// The most undamped modes (and Coriolis modes) a command computes. The restarted Lanczos method
+/// works on 2 count + 1 vectors and its dense steps grow like count^3: 200 modes of the window
+/// example (984 DOFs) take a few seconds, 600 more than a minute; the projection's dense
+/// eigensolve of the 2m x 2m companion is small beside it.
+constexpr int kMaxModes = 100;
+
+/// min(kMaxModes, free DOFs - 1): the largest --mode, --count or --basis a model allows.
+int largest_mode_count(const cmfm::System& system);
+/// Throws InputError naming `option VALUE` and the largest allowed value when value > largest;
+/// `why` says where the bound comes from.
+void check_at_most(const std::string& option, int value, int largest, const std::string& why);
+/// The bound of largest_mode_count, explained for check_at_most.
+std::string mode_bound_reason(const cmfm::System& system);
+
+/// Correction vectors per corrected mode: (K - sigma M)^-1 C1 v_i and (K - sigma M)^-1 M of it.
+/// One term leaves (omega_i / omega_(m+1))^2 of the distortion the truncated modes carry out of
+/// the basis (3e-6 in the time lag of the window example's 6th mode with 20 modes); two leave
+/// its square.
+constexpr int kCorrectionTerms = 2;
+
 /// How the projection basis is built (coriolis, sweep).
 struct BasisArgs {
-  int modes = 0;               ///< undamped modes in the basis (0: max(20, 2 x the modes asked for))
-  int correction = 0;          ///< static-correction vectors K^-1 C1 v_i for the first N modes
+  int modes = 0;  ///< undamped modes in the basis (0: max(20, 2 x the modes asked for))
+  /// Modes i whose Coriolis distortion is added as correction vectors (kCorrectionTerms each,
+  /// ModalOptions::coriolis_correction_terms); unset: the modes asked for plus one (a degenerate
+  /// partner), so that the default time lag matches the full sparse solve (docs/formulation.md).
+  std::optional<int> correction;
   bool modal_damping = false;  ///< add the file's modal damping (Q or zeta) to every basis mode
+  int correction_terms =
+      kCorrectionTerms;  ///< vectors per corrected mode (ModalOptions::coriolis_correction_terms)
+  std::string modes_option = "--basis";  ///< the option that sets `modes`, for messages
 };
 
 /// The undamped modes at zero flow and the operating pressure, optionally with static-correction
@@ -102,8 +129,10 @@ struct BasisArgs {
 struct Reduced {
   cmfm::ModalBasis modes;
   cmfm::ReducedModel model;
-  int correction_vectors = 0;
+  int corrected_modes = 0;     ///< modes with correction vectors
+  int correction_vectors = 0;  ///< vectors kept after orthogonalisation
 };
+/// Throws InputError for a --basis or --correction beyond the model (naming the option).
 Reduced reduce_model(const cmfm::System& system, double pressure, const BasisArgs& args, int wanted,
                      Progress& progress);
 

@@ -207,7 +207,8 @@ int main(int argc, char** argv) {
     command->add_option("--basis", basis.modes,
                         "undamped modes in the projection basis (default max(20, 2 x modes))");
     command->add_option("--correction", basis.correction,
-                        "add static-correction vectors K^-1 C1 v_i for the first N basis modes");
+                        "correction vectors K^-1 C1 v_i and K^-1 M K^-1 C1 v_i for the first N basis modes "
+                        "(default: the modes asked for + 1; 0: none)");
     command->add_flag("--modal-damping", basis.modal_damping,
                       "add the model file's modal damping (Q or zeta) to every mode");
   };
@@ -220,7 +221,7 @@ int main(int argc, char** argv) {
   coriolis->add_option("--sensors", coriolis_args.sensors, "two sensors or outputs, e.g. s1,s2")->required();
   coriolis->add_option("--flow", coriolis_args.flow,
                        "mass flow [kg/s] (default: the model's operating point)");
-  coriolis->add_option("--count", coriolis_args.count, "complex modes listed");
+  coriolis->add_option("--count", coriolis_args.count, "complex modes listed (default 6)");
   coriolis->add_option("--method", coriolis_args.method,
                        "projection (fast), sparse (full problem) or both (the check)");
   coriolis->add_option(
@@ -234,7 +235,7 @@ int main(int argc, char** argv) {
   sweep->add_option("--flow", sweep_args.flow_range, "mass flows START:STOP:COUNT [kg/s]");
   sweep->add_option("--density", sweep_args.density_range, "fluid densities START:STOP:COUNT [kg/m^3]");
   sweep->add_option("--fluid", sweep_args.fluid, "the fluid whose density is swept (default: all)");
-  sweep->add_option("--count", sweep_args.count, "modes followed");
+  sweep->add_option("--count", sweep_args.count, "modes followed (default 6)");
   sweep->add_option("--mode", sweep_args.mode,
                     "with --sensors: follow this mode's phase difference and time lag");
   sweep->add_option("--sensors", sweep_args.sensors, "two sensors or outputs, e.g. s1,s2");

@@ -20,6 +20,9 @@ using Complex = std::complex<double>;
 // that Delta phi stays far above round-off.
 constexpr double kProbeFlow = 1e-6;
 
+// Modes listed (coriolis) or followed (sweep) without --count, if the model has that many.
+constexpr int kDefaultCount = 6;
+
 json complex_json(Complex value) {
   return json{{"re", value.real()}, {"im", value.imag()}};
 }
@@ -51,9 +54,61 @@ SensorRows sensor_rows(const cmfm::ModelFile& file, const cmfm::System& system, 
   SensorRows out;
   out.names[0] = list.substr(0, comma);
   out.names[1] = list.substr(comma + 1);
+  // The phase difference is between two physical sensors: an output such as y_act = (s1 - s2)/2
+  // is already a combination of both, and two of them give -pi/2 or a meaningless number.
+  std::string sensor_list;
+  for (const cmfm::Sensor& sensor : file.model.sensors())
+    sensor_list += (sensor_list.empty() ? "" : ", ") + sensor.name;
+  for (const std::string& name : out.names) {
+    bool is_sensor = false;
+    for (const cmfm::Sensor& sensor : file.model.sensors())
+      is_sensor = is_sensor || sensor.name == name;
+    if (is_sensor)
+      continue;
+    bool is_output = false;
+    for (const cmfm::Combination& output : file.model.outputs())
+      is_output = is_output || output.name == name;
+    throw cmfm::InputError(
+        "--sensors " + list,
+        "'" + name + "' is " +
+            (is_output ? "a named output (a combination of sensors), not a sensor"
+                       : "not a sensor of the model") +
+            "; the phase difference is taken between two sensors, and the model's sensors are: " +
+            (sensor_list.empty() ? "none" : sensor_list),
+        "name two sensors, for example --sensors s1,s2");
+  }
   for (int k = 0; k < 2; ++k)
     out.rows[k] = transducers.output_free.row(transducers.output(out.names[k]));
   return out;
+}
+
+// Above this ratio of the second singular value to the first (ObservedMode), the sensors see two
+// independent combinations of a degenerate cluster: the phase then depends on which combination
+// the excitation drives, not on the model. Sensors in the same direction give round-off (1e-16);
+// 1e-6 leaves room for a cluster that is degenerate only to the 1e-8 tolerance.
+constexpr double kSecondCombinationTolerance = 1e-6;
+
+// A warning for a degenerate mode whose phase is not defined by the model and the sensors alone,
+// or an empty string. Under --strict it is an error (exit 2): it is a property of the model and
+// the sensors chosen, not a numerical failure.
+std::string degenerate_warning(const cmfm::ObservedMode& observed, const SensorRows& sensors, int mode,
+                               bool strict) {
+  if (observed.multiplicity < 2 || !(observed.second_combination_ratio > kSecondCombinationTolerance))
+    return "";
+  const std::string what =
+      "mode " + std::to_string(mode) + " is degenerate (" + std::to_string(observed.multiplicity) +
+      " modes at " + std::to_string(observed.mode.frequency_hz()) + " Hz within 1e-8) and the sensors " +
+      sensors.names[0] + ", " + sensors.names[1] +
+      " see two independent combinations of it (second singular value " +
+      std::to_string(observed.second_combination_ratio) +
+      " of the first), so its phase difference depends on which combination the excitation drives";
+  const std::string fix =
+      "use sensors in the same direction, or break the symmetry (a non-circular "
+      "section, supports or masses)";
+  if (strict)
+    throw cmfm::InputError("--sensors " + sensors.names[0] + "," + sensors.names[1], what,
+                           fix + " (--strict)");
+  return what + "; " + fix;
 }
 
 // The phase analysis of mode `index` (0-based) of `modes`.
@@ -125,6 +180,27 @@ json modes_json(const std::vector<cmfm::CoriolisMode>& modes) {
   return list;
 }
 
+json basis_json(const Reduced& reduced) {
+  return {{"undamped_modes", reduced.modes.count()},
+          {"corrected_modes", reduced.corrected_modes},
+          {"correction_terms", reduced.modes.coriolis_correction_terms},
+          {"correction_vectors", reduced.correction_vectors},
+          {"size", reduced.model.size()}};
+}
+
+// "20 undamped modes + 14 correction vectors (K^-1 C1 v_i, K^-1 M K^-1 C1 v_i for modes 1-7)".
+std::string basis_text(const Reduced& reduced) {
+  std::string text = std::to_string(reduced.modes.count()) + " undamped modes + " +
+                     std::to_string(reduced.correction_vectors) + " correction vectors";
+  if (reduced.corrected_modes > 0) {
+    text +=
+        std::string(" (") +
+        (reduced.modes.coriolis_correction_terms > 1 ? "K^-1 C1 v_i, K^-1 M K^-1 C1 v_i" : "K^-1 C1 v_i") +
+        " for modes 1-" + std::to_string(reduced.corrected_modes) + ")";
+  }
+  return text;
+}
+
 void write_reduced(const Reduced& reduced, const cmfm::ModelFile& file, const std::string& directory) {
   cmfm::export_reduced_model(reduced.model, directory);
   json frequencies = json::array();
@@ -134,6 +210,7 @@ void write_reduced(const Reduced& reduced, const cmfm::ModelFile& file, const st
       {"description",
        "reduced model q = V z, V^T M V = I (cmfm coriolis --reduced); C_red per kg/s, N2_red per (kg/s)^2, "
        "Np_red per Pa, F_dis = V^T (M11 R + M12) for the casing accelerations (ax, ay, az, aRx, aRy, aRz)"},
+      {"basis", basis_json(reduced)},
       {"basis_modes", reduced.modes.count()},
       {"correction_vectors", reduced.correction_vectors},
       {"undamped_frequencies_hz", frequencies},
@@ -180,7 +257,7 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
   if (args.method != "projection" && args.method != "sparse" && args.method != "both") {
     throw cmfm::InputError("--method " + args.method, "is not a method", "use projection, sparse or both");
   }
-  if (args.mode < 1 || args.count < 1)
+  if (args.mode < 1 || args.count.value_or(1) < 1)
     throw cmfm::InputError("--mode / --count", "must be at least 1", "count modes from 1");
   Progress progress;
   // Named members, not a structured binding: a lambda below captures the system (C++17 lambdas
@@ -193,7 +270,10 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
   const double pressure = file.operating_point.pressure;
   if (!std::isfinite(flow))
     throw cmfm::InputError("--flow", "is not finite", "give a mass flow in kg/s");
-  const int count = std::max(args.count, args.mode);
+  const int largest = largest_mode_count(system);
+  check_at_most("--mode", args.mode, largest, mode_bound_reason(system));
+  check_at_most("--count", args.count.value_or(0), largest, mode_bound_reason(system));
+  const int count = std::max(args.count.value_or(std::min(kDefaultCount, largest)), args.mode);
   const int index = args.mode - 1;
 
   json out{{"model", common.model_path}, {"mass_flow_kg_s", flow},
@@ -226,9 +306,7 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
           pick, flow, sensors, system.mass.free, &projected_modes);
     }
     projection_seconds = seconds_since(start);
-    out["basis"] = {{"undamped_modes", reduced->modes.count()},
-                    {"correction_vectors", reduced->correction_vectors},
-                    {"size", reduced->model.size()}};
+    out["basis"] = basis_json(*reduced);
     if (!args.reduced_directory.empty()) {
       progress.stage("writing " + args.reduced_directory);
       write_reduced(*reduced, file, args.reduced_directory);
@@ -274,6 +352,14 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
   }
   progress.stage("done");
 
+  // A degenerate mode seen in two independent combinations (both solves see the same model).
+  const std::string warning =
+      degenerate_warning((projected ? *projected : *sparse).observed, sensors, args.mode, common.strict);
+  if (!warning.empty()) {
+    std::fprintf(stderr, "%s: warning: %s\n", common.model_path.c_str(), warning.c_str());
+    out["warnings"] = json::array({warning});
+  }
+
   if (projected) {
     out["modes"] = modes_json(projected_modes);
     out.update(phase_json(*projected));
@@ -309,10 +395,8 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
   }
   std::printf("%s: Coriolis modes at mass flow %.6g kg/s, pressure %.6g Pa\n", common.model_path.c_str(),
               flow, pressure);
-  if (reduced) {
-    std::printf("projection on %d undamped modes + %d correction vectors (%.3f s)\n", reduced->modes.count(),
-                reduced->correction_vectors, projection_seconds);
-  }
+  if (reduced)
+    std::printf("projection on %s (%.3f s)\n", basis_text(*reduced).c_str(), projection_seconds);
   const std::vector<cmfm::CoriolisMode>& listed = projected ? projected_modes : sparse_modes;
   std::printf("%5s %16s %14s %12s %10s\n", "mode", "f [Hz]", "growth [1/s]", "zeta", "residual");
   for (std::size_t i = 0; i < listed.size(); ++i) {
@@ -352,7 +436,7 @@ int run_sweep(const Common& common, const SweepArgs& args) {
     throw cmfm::InputError("sweep", "needs exactly one of --flow and --density",
                            "write --flow 0:0.01:21 or --density 1.2:998:5");
   }
-  if (args.count < 1)
+  if (args.count.value_or(1) < 1)
     throw cmfm::InputError("--count", "must be at least 1", "count modes from 1");
   if ((args.mode > 0) != !args.sensors.empty()) {
     throw cmfm::InputError("--mode / --sensors", "go together",
@@ -363,12 +447,15 @@ int run_sweep(const Common& common, const SweepArgs& args) {
       by_flow ? parse_range("--flow", args.flow_range) : parse_range("--density", args.density_range);
   Progress progress;
   auto [file, system] = load_and_assemble(common, progress);
+  const int largest = largest_mode_count(system);
+  check_at_most("--count", args.count.value_or(0), largest, mode_bound_reason(system));
+  check_at_most("--mode", args.mode, largest, mode_bound_reason(system));
   const double pressure = file.operating_point.pressure;
   std::optional<SensorRows> sensors;
   if (!args.sensors.empty())
     sensors = sensor_rows(file, system, args.sensors);
   cmfm::SweepOptions options;
-  options.modes.count = std::max(args.count, args.mode);
+  options.modes.count = std::max(args.count.value_or(std::min(kDefaultCount, largest)), args.mode);
   options.modes.modal_damping_ratio = modal_damping_ratio(file, args.basis);
 
   // The followed mode's phase difference, in modal coordinates: a sensor reads g V z, and

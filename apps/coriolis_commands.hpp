@@ -13,7 +13,7 @@ struct CoriolisArgs {
   int mode = 1;                       ///< 1-based index of the actuation mode
   std::string sensors;                ///< "s1,s2": two outputs of the model
   std::optional<double> flow;         ///< default: the operating point
-  int count = 6;                      ///< complex modes listed
+  std::optional<int> count;           ///< complex modes listed (default 6, or fewer if the model has fewer)
   std::string method = "projection";  ///< projection | sparse | both
   std::string reduced_directory;      ///< write the reduced matrices here (MatrixMarket + JSON)
   BasisArgs basis;
@@ -23,8 +23,8 @@ struct SweepArgs {
   std::string flow_range;     ///< "A:B:N" [kg/s]
   std::string density_range;  ///< "A:B:N" [kg/m^3]
   std::string fluid;          ///< the fluid whose density is swept (default: every fluid)
-  int count = 6;
-  int mode = 0;  ///< with sensors: also the phase difference of this mode per step
+  std::optional<int> count;   ///< modes followed (default 6, or fewer if the model has fewer)
+  int mode = 0;               ///< with sensors: also the phase difference of this mode per step
   std::string sensors;
   std::string csv;  ///< write the steps as CSV (one row per mode per step)
   BasisArgs basis;

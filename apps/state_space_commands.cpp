@@ -98,6 +98,8 @@ Setup setup(const Common& common, const ReductionArgs& args, Progress& progress)
   BasisArgs basis;
   basis.modes = args.modes;
   basis.correction = args.correction;
+  basis.correction_terms = 1;  // K^-1 C1 v_i only, as documented for --correction
+  basis.modes_option = "--modes";
   out.reduced = reduce_model(out.system, out.options.pressure, basis, args.modes, progress);
   return out;
 }

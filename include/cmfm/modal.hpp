@@ -41,15 +41,24 @@ struct ModalOptions {
   /// factorisation: the static-correction vectors of coriolis_corrected_basis, for the price of
   /// N solves instead of a second factorisation (ModalBasis::coriolis_correction).
   int coriolis_correction = 0;
+  /// Terms of the correction per mode (1 to 3): w_i1 = (K_s - sigma M)^-1 C1 v_i and
+  /// w_i(t+1) = (K_s - sigma M)^-1 M w_it, the first terms of the Neumann series
+  /// (K - omega_i^2 M)^-1 = sum_t omega_i^(2(t-1)) (K^-1 M)^(t-1) K^-1 of the exact first-order
+  /// Coriolis distortion. What the basis then misses of it shrinks like
+  /// (omega_i / omega_(m+1))^(2 t), omega_(m+1) the first mode left out.
+  int coriolis_correction_terms = 1;
 };
 
 struct ModalBasis {
   Eigen::VectorXd eigenvalues;  ///< omega^2 [rad^2/s^2], ascending; negative beyond a divergence
   Eigen::MatrixXd shapes;       ///< V (n x count), V^T M V = I
-  /// (K_s - sigma M)^-1 C1 v_i for the first ModalOptions::coriolis_correction modes (n x N).
+  /// (K_s - sigma M)^-1 C1 v_i, and the further terms (ModalOptions::coriolis_correction_terms),
+  /// for the first ModalOptions::coriolis_correction modes: n x (N terms), mode by mode (the
+  /// columns of mode i are i terms ... i terms + terms - 1).
   Eigen::MatrixXd coriolis_correction;
-  int iterations = 0;  ///< Lanczos restarts used
-  int operations = 0;  ///< shift-invert solves used
+  int coriolis_correction_terms = 1;  ///< terms per corrected mode in coriolis_correction
+  int iterations = 0;                 ///< Lanczos restarts used
+  int operations = 0;                 ///< shift-invert solves used
 
   int count() const { return static_cast<int>(eigenvalues.size()); }
   /// omega_i [rad/s]: sqrt(omega^2), or minus sqrt(-omega^2) for a negative eigenvalue.

@@ -34,8 +34,12 @@ struct ObservedMode {
 };
 
 /// Picks modes[index], or the combination of its degenerate cluster (eigenvalues within
-/// `degeneracy_tolerance` relative) that maximises |g1 v|^2 + |g2 v|^2, renormalised
-/// v^T M v = 1. Throws InputError for an index out of range or rows of the wrong length.
+/// `degeneracy_tolerance` relative) that maximises |g1 v|^2 + |g2 v|^2, freed of the
+/// combinations the sensors do not see (made M-orthogonal to them, so that its phase does not
+/// depend on how the eigensolver mixed the cluster) and renormalised v^T M v = 1. With
+/// second_combination_ratio above ~1e-6 the sensors see two combinations and the phase is
+/// arbitrary (cmfm coriolis warns, and refuses under --strict). Throws InputError for an index out of range
+/// or rows of the wrong length.
 ObservedMode observe_mode(const std::vector<CoriolisMode>& modes, int index,
                           const Eigen::RowVectorXd& first_sensor, const Eigen::RowVectorXd& second_sensor,
                           const SparseMatrix& mass, double degeneracy_tolerance = 1e-8);

@@ -38,7 +38,9 @@ ReducedModel reduce(const System& system, const Eigen::MatrixXd& basis);
 
 /// The undamped modes plus static-correction vectors for the Coriolis force (Craig-Bampton-like
 /// residual vectors): w_i = K^-1 C1 v_i for the first `corrected` modes, the exact first-order
-/// shape of the Coriolis distortion that modal truncation leaves out. The augmented basis is
+/// shape of the Coriolis distortion that modal truncation leaves out, and with
+/// ModalBasis::coriolis_correction_terms > 1 also K^-1 M w_i, ... (the next terms of
+/// (K - omega_i^2 M)^-1 C1 v_i; ModalOptions::coriolis_correction_terms). The augmented basis is
 /// M-orthonormalised and rotated (Rayleigh-Ritz) so that V^T M V = I and V^T K V is diagonal;
 /// vectors that add nothing (within 1e-10) are dropped. When `modes` carries
 /// coriolis_correction vectors (ModalOptions::coriolis_correction), they are used instead of a

@@ -51,7 +51,26 @@ ObservedMode observe_mode(const std::vector<CoriolisMode>& modes, int index,
   if (!(singular[0] > 0))
     return observed;  // no member is seen: phase_difference reports it
   observed.second_combination_ratio = singular.size() > 1 ? singular[1] / singular[0] : 0.0;
-  const Eigen::VectorXcd weights = svd.matrixV().col(0);
+  // The best-seen combination V_0 still contains an arbitrary amount of the combinations the
+  // sensors do not see (singular values zero, to 1e-6 of the first: right singular vectors V_u).
+  // They leave s1 and s2 alone but enter v^T M v and so the phase of the normalised mode: a
+  // common phase of both sensors that Eq. 2.14's arctan x ~ x turns into an error (the sparse
+  // solve's members are arbitrary combinations). Remove them in the bilinear M form,
+  //   c = V_0 - V_u g,  (V_u^T B V_u) g = V_u^T B V_0,  B = U^T M U,
+  // so that v = U c is M-orthogonal (v^T M w = 0) to every unseen combination w = U V_u.
+  const Eigen::MatrixXcd right = svd.matrixV();
+  Eigen::VectorXcd weights = right.col(0);
+  Eigen::Index unseen_first = 1;
+  while (unseen_first < singular.size() && singular[unseen_first] > 1e-6 * singular[0])
+    ++unseen_first;
+  const Eigen::Index unseen = g - unseen_first;
+  if (unseen > 0) {
+    const Eigen::MatrixXcd bilinear = members.transpose() * (mass.cast<Complex>() * members);
+    const Eigen::MatrixXcd unseen_weights = right.rightCols(unseen);
+    const Eigen::MatrixXcd gram = unseen_weights.transpose() * bilinear * unseen_weights;
+    const Eigen::VectorXcd coupling = unseen_weights.transpose() * bilinear * weights;
+    weights -= unseen_weights * gram.fullPivLu().solve(coupling);
+  }
   observed.mode.shape = members * weights;
   if (chosen.modal.size() > 0) {
     Eigen::MatrixXcd modal(chosen.modal.size(), g);

@@ -2,6 +2,7 @@
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -64,11 +65,13 @@ Eigen::MatrixXd coriolis_corrected_basis(const System& system, const ModalBasis&
   if (corrected == 0)
     return modes.shapes;
   const SparseMatrix& mass = system.mass.free;
-  Eigen::MatrixXd candidates(modes.shapes.rows(), modes.count() + corrected);
-  if (modes.coriolis_correction.cols() >= corrected) {
+  const int terms = std::max(1, modes.coriolis_correction_terms);
+  const Eigen::Index vectors = static_cast<Eigen::Index>(corrected) * terms;
+  Eigen::MatrixXd candidates(modes.shapes.rows(), vectors);
+  if (modes.coriolis_correction.cols() >= vectors) {
     // Solved with the eigensolver's factorisation of K - sigma M: for sigma far below omega_i^2
     // (the default -1) the same span as K^-1 C1 v_i to O(sigma / omega^2).
-    candidates << modes.shapes, modes.coriolis_correction.leftCols(corrected);
+    candidates = modes.coriolis_correction.leftCols(vectors);
   } else {
     if (progress)
       progress("static correction", 0, 0);
@@ -81,14 +84,18 @@ Eigen::MatrixXd coriolis_corrected_basis(const System& system, const ModalBasis&
                            "support the model, or use the undamped modes without correction");
     }
     const Eigen::MatrixXd loads = system.coriolis.free * modes.shapes.leftCols(corrected);
-    candidates << modes.shapes, stiffness.solve(loads);
+    for (int i = 0; i < corrected; ++i) {
+      candidates.col(i * terms) = stiffness.solve(loads.col(i));
+      for (int t = 1; t < terms; ++t)
+        candidates.col(i * terms + t) = stiffness.solve(mass * candidates.col(i * terms + t - 1));
+    }
   }
 
   // M-orthonormalise (twice-is-enough Gram-Schmidt) against the modes and each other; drop what
   // is already in the span.
   Eigen::MatrixXd basis = modes.shapes;
-  for (int j = 0; j < corrected; ++j) {
-    Eigen::VectorXd w = candidates.col(modes.count() + j);
+  for (Eigen::Index j = 0; j < vectors; ++j) {
+    Eigen::VectorXd w = candidates.col(j);
     const double scale = std::sqrt(w.dot(mass * w));
     for (int pass = 0; pass < 2; ++pass)
       w -= basis * (basis.transpose() * (mass * w));

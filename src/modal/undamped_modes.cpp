@@ -56,6 +56,10 @@ ModalBasis undamped_modes(const System& system, const ModalOptions& options,
     throw InputError("undamped modes", "the tolerance must be positive and finite",
                      "give a tolerance such as 1e-10");
   }
+  if (options.coriolis_correction_terms < 1 || options.coriolis_correction_terms > 3) {
+    throw InputError("undamped modes", "coriolis_correction_terms must be 1, 2 or 3",
+                     "give the number of terms of the correction per mode");
+  }
   if (options.max_iterations < 1) {
     throw InputError("undamped modes", "max_iterations must be at least 1",
                      "give the number of Lanczos restarts allowed");
@@ -105,11 +109,18 @@ ModalBasis undamped_modes(const System& system, const ModalOptions& options,
   }
 
   const int corrected = std::clamp(options.coriolis_correction, 0, basis.count());
+  basis.coriolis_correction_terms = options.coriolis_correction_terms;
   if (corrected > 0) {
+    const int terms = options.coriolis_correction_terms;
     const Eigen::MatrixXd loads = system.coriolis.free * basis.shapes.leftCols(corrected);
-    basis.coriolis_correction.resize(n, corrected);
-    for (int i = 0; i < corrected; ++i)
-      op.perform_op(loads.col(i).data(), basis.coriolis_correction.col(i).data());
+    basis.coriolis_correction.resize(n, corrected * terms);
+    for (int i = 0; i < corrected; ++i) {
+      op.perform_op(loads.col(i).data(), basis.coriolis_correction.col(i * terms).data());
+      for (int t = 1; t < terms; ++t) {
+        const Eigen::VectorXd load = mass * basis.coriolis_correction.col(i * terms + t - 1);
+        op.perform_op(load.data(), basis.coriolis_correction.col(i * terms + t).data());
+      }
+    }
   }
 
   if (options.check_mechanisms) {
