@@ -33,8 +33,8 @@ struct ModalOptions {
   double tolerance = 1e-10;   ///< relative tolerance of the Ritz values (Spectra)
   int max_iterations = 1000;  ///< restarts of the implicitly restarted Lanczos method
   /// |omega^2| below this counts as a zero-energy mode [rad^2/s^2]; used to detect mechanisms
-  /// (a supported model must have none, a free one at most six). Default:
-  /// default_zero_eigenvalue(system).
+  /// (a supported model must have none, a free one at most six). Default (unset): each mode
+  /// against 100 times the round-off of its own eigenvalue (see default_zero_eigenvalue).
   std::optional<double> zero_eigenvalue;
   bool check_mechanisms = true;  ///< throw MechanismError on a zero-energy mode of a supported model
   /// Also solve (K_s - sigma M) w_i = C1 v_i for the first N modes with the eigensolver's own
@@ -67,13 +67,17 @@ struct ModalBasis {
   double frequency_hz(int i) const;
 };
 
-/// max(1e-6, 1e-13 max_j K_jj / M_jj) [rad^2/s^2]: the largest round-off of a computed zero
-/// eigenvalue, with a margin, for this system's conditioning.
+/// max(1e-6, 1e-13 max_j K_jj / M_jj) [rad^2/s^2]: a bound on the round-off of a computed zero
+/// eigenvalue over the whole model. The mechanism check does not use it: it judges each mode
+/// against the round-off of its own eigenvalue (100 eps sqrt(sum_jk (K_jk v_j v_k)^2)), which
+/// a soft mode of a large model (0.8 Hz at W = 2 m) passes and this bound did not.
 double default_zero_eigenvalue(const System& system);
 
 /// Throws MechanismError (naming the DOFs that move) when the model has a zero-energy mode it
 /// should not have: any in a supported model, more than six in a free one. Solves for the lowest
-/// twelve modes; cmfm check uses it.
+/// seven modes; cmfm check uses it. Throws NumericalError when the lowest modes lie between one
+/// and 100 round-offs of zero (a mesh too fine for its section: they can be neither computed nor
+/// called a mechanism).
 void check_mechanisms(const System& system);
 
 /// Undamped modes. Throws InputError for a bad count or a non-finite option, NumericalError when

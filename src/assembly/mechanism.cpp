@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "cmfm/error.hpp"
 
@@ -44,12 +45,37 @@ namespace {
 }
 }  // namespace
 
-void check_zero_energy_modes(const SparseMatrix& mass, const DofMap& dofs, const MatrixX6& rigid_influence,
-                             const Eigen::VectorXd& eigenvalues, const Eigen::MatrixXd& shapes,
-                             double threshold) {
+Eigen::VectorXd eigenvalue_round_off(const SparseMatrix& stiffness, const Eigen::MatrixXd& shapes) {
+  // Row-major copy of the shapes: the inner loop reads one DOF's entries of every mode.
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows = shapes;
+  const long modes = shapes.cols();
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(modes);
+  for (long j = 0; j < stiffness.outerSize(); ++j) {
+    for (SparseMatrix::InnerIterator it(stiffness, j); it; ++it) {
+      const double* a = rows.row(it.row()).data();
+      const double* b = rows.row(it.col()).data();
+      for (long i = 0; i < modes; ++i) {
+        const double term = it.value() * a[i] * b[i];
+        sum[i] += term * term;
+      }
+    }
+  }
+  return std::numeric_limits<double>::epsilon() * sum.cwiseSqrt();
+}
+
+void check_zero_energy_modes(const SparseMatrix& stiffness, const SparseMatrix& mass, const DofMap& dofs,
+                             const MatrixX6& rigid_influence, const Eigen::VectorXd& eigenvalues,
+                             const Eigen::MatrixXd& shapes, std::optional<double> threshold) {
+  Eigen::VectorXd thresholds, round_off;
+  if (threshold) {
+    thresholds = Eigen::VectorXd::Constant(eigenvalues.size(), *threshold);
+  } else {
+    round_off = eigenvalue_round_off(stiffness, shapes);
+    thresholds = kRoundOffMargin * round_off;
+  }
   std::vector<long> zero;
   for (long i = 0; i < eigenvalues.size(); ++i)
-    if (std::abs(eigenvalues[i]) < threshold)
+    if (std::abs(eigenvalues[i]) < thresholds[i])
       zero.push_back(i);
   const long allowed = dofs.grounded() ? 0 : 6;
   if (static_cast<long>(zero.size()) <= allowed)
@@ -63,16 +89,53 @@ void check_zero_energy_modes(const SparseMatrix& mass, const DofMap& dofs, const
     const Eigen::MatrixXd mr = mass * r;
     null_modes -= r * (r.transpose() * mr).ldlt().solve(mr.transpose() * null_modes);
   }
+  // The eigenvalues judged, with their thresholds, so that a reader can tell a mechanism (omega^2
+  // at round-off, either sign) from a soft real mode.
+  std::string judged;
+  double largest_threshold = 0;
+  for (std::size_t k = 0; k < zero.size(); ++k) {
+    const long i = zero[k];
+    largest_threshold = std::max(largest_threshold, thresholds[i]);
+    if (k == 8) {
+      judged += ", ...";
+      break;
+    }
+    const double lambda = eigenvalues[i];
+    const double hz = (lambda >= 0 ? std::sqrt(lambda) : -std::sqrt(-lambda)) / (2 * M_PI);
+    judged += std::string(k == 0 ? "" : ", ") + format_number(hz, 3) +
+              " Hz (omega^2 = " + format_number(lambda, 3) + " < " + format_number(thresholds[i], 3) + ")";
+  }
+  // A mode above one round-off but within the margin is neither clearly zero nor clearly real:
+  // the lowest modes of a mesh much finer than its section (1e5 elements on a 1 m tube: the
+  // lowest computed at 83.5 Hz instead of 52 Hz, 0.36 and 6 round-offs) look like this. Calling
+  // them a mechanism would be wrong; they cannot be computed either.
+  bool ambiguous = false;
+  for (const long i : zero)
+    ambiguous = ambiguous || (round_off.size() > 0 && std::abs(eigenvalues[i]) >= round_off[i]);
+  if (ambiguous) {
+    throw NumericalError(
+        "model",
+        "the lowest modes cannot be told from zero-energy modes: " + judged + " rad^2/s^2 lie within " +
+            format_number(kRoundOffMargin, 3) +
+            " round-offs of zero (eps times each mode's stiffness terms), some above one round-off, so they "
+            "are real modes lost in round-off or a mechanism; a mesh much finer than its section (elements "
+            "much shorter than the tube diameter) makes the round-off grow like N^3.5",
+        "use longer elements (max_element_length of at least half the tube diameter) and check again");
+  }
   std::string what = std::to_string(zero.size()) + " zero-frequency modes in a " +
                      (dofs.grounded() ? "supported model (a supported model must have none"
                                       : "free model (at most six are rigid-body modes") +
-                     "; zero means |omega^2| < " + format_number(threshold, 3) + " rad^2/s^2)";
-  if (threshold > 1.0) {
+                     "): " + judged + " rad^2/s^2, zero meaning |omega^2| below " +
+                     (threshold ? "the given threshold"
+                                : format_number(kRoundOffMargin, 3) +
+                                      " times the round-off of that mode's eigenvalue (eps times its "
+                                      "stiffness terms)");
+  if (largest_threshold > 1.0) {
     // The round-off level, not a real mechanism, may be the cause on a very fine mesh.
     what +=
-        " (or the mesh is so fine for its section that these modes are lost in round-off: the threshold "
-        "grows "
-        "with the largest K_jj / M_jj; elements much shorter than the tube diameter cause it)";
+        " (or the mesh is so fine for its section that real modes are lost in round-off: the round-off "
+        "grows like N^3.5 with the elements per wavelength; elements much shorter than the tube "
+        "diameter cause it)";
   }
   throw_mechanism(dofs, null_modes, what);
 }
@@ -94,8 +157,8 @@ void report_singular_stiffness(const SparseMatrix& stiffness, const SparseMatrix
         Eigen::MatrixXd shapes = solver.eigenvectors();
         for (long i = 0; i < shapes.cols(); ++i)
           shapes.col(i) /= std::sqrt(shapes.col(i).dot(mass * shapes.col(i)));
-        check_zero_energy_modes(mass, dofs, rigid_influence, solver.eigenvalues(), shapes,
-                                zero_eigenvalue_threshold(stiffness, mass));
+        check_zero_energy_modes(stiffness, mass, dofs, rigid_influence, solver.eigenvalues(), shapes,
+                                std::nullopt);
       }
     } catch (const MechanismError&) {
       throw;

@@ -32,8 +32,13 @@ double default_zero_eigenvalue(const System& system) {
 }
 
 void check_mechanisms(const System& system) {
+  // Seven modes tell: a supported model may have no zero mode, a free one six. The eigenvalues
+  // are judged against 1 and 100 round-offs, so a Ritz tolerance of 1e-8 suffices; on a mesh
+  // whose lowest modes are lost in round-off (1e5 elements) the Lanczos restarts for twelve
+  // modes at 1e-10 took most of the time.
   ModalOptions options;
-  options.count = std::min<int>(12, static_cast<int>(system.size()) - 1);
+  options.count = std::min<int>(7, static_cast<int>(system.size()) - 1);
+  options.tolerance = 1e-8;
   if (options.count >= 1)
     undamped_modes(system, options);
 }
@@ -124,10 +129,8 @@ ModalBasis undamped_modes(const System& system, const ModalOptions& options,
   }
 
   if (options.check_mechanisms) {
-    const double threshold =
-        options.zero_eigenvalue ? *options.zero_eigenvalue : default_zero_eigenvalue(system);
-    detail::check_zero_energy_modes(mass, system.dofs, system.rigid_influence, basis.eigenvalues,
-                                    basis.shapes, threshold);
+    detail::check_zero_energy_modes(stiffness, mass, system.dofs, system.rigid_influence, basis.eigenvalues,
+                                    basis.shapes, options.zero_eigenvalue);
   }
   return basis;
 }
