@@ -68,14 +68,14 @@ SensorRows sensor_rows(const cmfm::ModelFile& file, const cmfm::System& system, 
     bool is_output = false;
     for (const cmfm::Combination& output : file.model.outputs())
       is_output = is_output || output.name == name;
-    throw cmfm::InputError(
-        "--sensors " + list,
-        "'" + name + "' is " +
-            (is_output ? "a named output (a combination of sensors), not a sensor"
-                       : "not a sensor of the model") +
-            "; the phase difference is taken between two sensors, and the model's sensors are: " +
-            (sensor_list.empty() ? "none" : sensor_list),
-        "name two sensors, for example --sensors s1,s2");
+    if (!is_output)
+      continue;  // an unknown name: the look-up below says so and suggests the nearest
+    throw cmfm::InputError("--sensors " + list,
+                           "'" + name +
+                               "' is a named output (a combination of sensors), not a sensor; the phase "
+                               "difference is taken between two sensors, and the model's sensors are: " +
+                               sensor_list,
+                           "name two sensors, for example --sensors s1,s2");
   }
   for (int k = 0; k < 2; ++k)
     out.rows[k] = transducers.output_free.row(transducers.output(out.names[k]));

@@ -618,7 +618,9 @@ def test_coriolis_window_projection_agrees_with_sparse(cmfm):
                            "--method", "both", "--correction", "10", "--json")
     assert status == 0, err
     doc = json.loads(out)
-    assert doc["basis"] == {"undamped_modes": 20, "correction_vectors": 10, "size": 30}
+    # --correction N: two vectors per mode, K^-1 C1 v_i and K^-1 M K^-1 C1 v_i (README).
+    assert doc["basis"] == {"undamped_modes": 20, "corrected_modes": 10, "correction_terms": 2,
+                            "correction_vectors": 20, "size": 40}
     # Issue 4: 1e-6 on frequencies and 1e-4 on the time lag.
     assert doc["sparse"]["frequency_relative_difference"] < 1e-6
     assert doc["sparse"]["time_lag_relative_difference"] < 1e-4
@@ -643,7 +645,9 @@ def test_coriolis_zero_flow_reports_the_small_flow_sensitivity(cmfm):
 def test_coriolis_reduced_export(cmfm, tmp_path):
     import scipy.io
     directory = tmp_path / "reduced"
-    status, out, err = run(cmfm, "coriolis", WINDOW, "--mode", "3", "--sensors", "s1,s2", "--reduced", directory, "--json")
+    # --correction 0: the plain 20-mode basis (the default adds correction vectors).
+    status, out, err = run(cmfm, "coriolis", WINDOW, "--mode", "3", "--sensors", "s1,s2", "--reduced", directory,
+                           "--correction", "0", "--json")
     assert status == 0, err
     doc = json.loads(out)
     k = np.asarray(scipy.io.mmread(directory / "K_red.mtx"))
@@ -958,7 +962,9 @@ def test_accelerometer_output_has_the_casing_feedthrough(cmfm, tmp_path):
 
 def test_coriolis_input_is_the_coriolis_force_of_the_actuation_mode(cmfm, tmp_path):
     directory = tmp_path / "reduced"
-    status, out, err = run(cmfm, "coriolis", WINDOW, "--mode", "3", "--sensors", "s1,s2", "--reduced", directory)
+    # --correction 0: the 20 undamped modes of statespace's basis (the default adds correction vectors).
+    status, out, err = run(cmfm, "coriolis", WINDOW, "--mode", "3", "--sensors", "s1,s2", "--reduced", directory,
+                           "--correction", "0")
     assert status == 0, err
     import scipy.io
     c_red = np.asarray(scipy.io.mmread(directory / "C_red.mtx"))

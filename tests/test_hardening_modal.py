@@ -200,10 +200,10 @@ def test_outputs_are_not_sensors_in_a_sweep(cmfm):
     assert "'y_act' is a named output" in err, err
 
 
-def test_unknown_sensor_lists_the_sensors(cmfm, tube):
-    status, _, err = run(cmfm, "coriolis", tube, "--mode", 1, "--sensors", "s1,nosuch")
+def test_an_output_is_refused_even_beside_a_sensor(cmfm, tube):
+    status, _, err = run(cmfm, "coriolis", tube, "--mode", 1, "--sensors", "s1,y_drv")
     assert status == 2
-    assert "'nosuch' is not a sensor" in err and "s1, s2, s2z" in err, err
+    assert "'y_drv' is a named output" in err and "s1, s2, s2z" in err, err
 
 
 # ---------------------------------------------------------------------------------------------
@@ -266,3 +266,19 @@ def test_real_mechanism_is_still_reported_with_its_eigenvalues(cmfm):
     assert "1 zero-frequency modes" in err and "'pin' (ux,uy)" in err, err
     # The eigenvalue judged, in Hz and as omega^2 against its threshold.
     assert re.search(r"Hz \(omega\^2 = [-0-9.e+]+ < [-0-9.e+]+\)", err), err
+
+
+def test_a_mesh_too_fine_is_a_numerical_failure_not_a_mechanism(cmfm, tmp_path):
+    # 2e4 elements on a 1 m tube (50 um, 200 times shorter than the diameter): the lowest
+    # eigenvalue's round-off grows like N^3.5 (570 round-offs at 1e4 elements, ~50 here), the
+    # lowest mode comes out at 51.1 Hz instead of 52.04 Hz (Euler-Bernoulli with rotary inertia,
+    # coarse mesh). It is no mechanism (a clamped straight tube), so it must not be called one;
+    # the check stops with a numerical failure that asks for longer elements. (1e5 elements:
+    # the same result in 30 s on a loaded 2-core machine, the lowest computed at 83.5 Hz.)
+    text = TUBE.replace("max_element_length: L/40", "max_element_length: L/20000")
+    path = tmp_path / "fine.yaml"
+    path.write_text(text)
+    status, out, err = run(cmfm, "check", path, timeout=300)
+    assert status == 1, err
+    assert "cannot be told from zero-energy modes" in err and "longer elements" in err, err
+    assert "zero-frequency modes in a supported model" not in err
