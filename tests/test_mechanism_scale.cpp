@@ -1,0 +1,75 @@
+// The mechanism check judges zero relative to the model's own scale (issue 13, section 3): a
+// model whose frequencies are merely low is no mechanism, a real mechanism still is one, and the
+// message gives the eigenvalues judged.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "test_support.hpp"
+
+namespace cmfm::test {
+namespace {
+
+// The window example scaled to W = 2 m (its width; 0.0895 m in the file): a valid model whose
+// lowest mode is 0.78 Hz (omega^2 = 24 rad^2/s^2). The old absolute threshold, 1e-13 max K_jj /
+// M_jj = 219 rad^2/s^2 (short elements in the bends), called four modes zero. The test asks for a
+// lowest eigenvalue below that old threshold (the case of the issue) that is still no mechanism.
+TEST(MechanismScale, ScaledWindowIsNotAMechanism) {
+  LoadOptions options;
+  options.parameter_overrides["W"] = 2.0;
+  const ModelFile file = load_model_file(
+      (std::filesystem::path(CMFM_SOURCE_DIR) / "examples" / "window_cmfm.yaml").string(), options);
+  const System system = assemble(file.model);
+  EXPECT_NO_THROW(check_mechanisms(system));
+  ModalOptions modal;
+  modal.count = 4;
+  ModalBasis modes;
+  ASSERT_NO_THROW(modes = undamped_modes(system, modal));
+  EXPECT_GT(modes.eigenvalues[0], 0.0);
+  EXPECT_LT(modes.eigenvalues[0], 219.0);  // below the old threshold: the case the issue reports
+}
+
+// The hinge of test_bad_input.cpp (two beams joined by a bushing free in rz) at two scales: the
+// mechanism is found at both, and the message lists the eigenvalue judged in Hz.
+TEST(MechanismScale, HingeIsAMechanismAtAnyScale) {
+  for (const double scale : {1.0, 100.0}) {
+    Model model;
+    const std::size_t mat = model.add_material(steel());
+    const std::size_t rod = model.add_section(Section::circular_rod("rod", 0.01 * scale));
+    const std::size_t a = model.add_node("a", {0, 0, 0}), b = model.add_node("b", {0.2 * scale, 0, 0});
+    const std::size_t c = model.add_node("c", {0.2 * scale, 0, 0}),
+                      d = model.add_node("d", {0.4 * scale, 0, 0});
+    model.add_beam({"e1", {a, b}, rod, mat, Vector3::UnitZ()});
+    model.add_beam({"e2", {c, d}, rod, mat, Vector3::UnitZ()});
+    Bushing hinge;
+    hinge.name = "hinge";
+    hinge.nodes = {b, c};
+    hinge.stiffness = (Eigen::Matrix<double, 6, 1>() << 1e7, 1e7, 1e7, 1e3, 1e3, 0).finished().asDiagonal();
+    model.add_bushing(hinge);
+    model.fix(a);
+    const System system = assemble(model);
+    try {
+      check_mechanisms(system);
+      ADD_FAILURE() << "scale " << scale << ": the hinge was not reported";
+    } catch (const MechanismError& error) {
+      const std::string message = error.what();
+      EXPECT_NE(message.find("1 zero-frequency modes"), std::string::npos) << message;
+      EXPECT_NE(message.find("Hz (omega^2 = "), std::string::npos) << message;
+      if (scale == 1.0) {  // at 100x the soft hinge mixes the beams' bending in
+        EXPECT_NE(message.find("'c' (rz)"), std::string::npos) << message;
+      }
+    }
+  }
+}
+
+// A free-free rod has six rigid-body modes and no more: allowed.
+TEST(MechanismScale, FreeRodHasOnlyItsRigidBodyModes) {
+  StraightMember member =
+      straight_member(2.0, 20, Section::circular_rod("rod", 0.01), steel(), End::free, End::free);
+  const System system = assemble(member.model);
+  EXPECT_NO_THROW(check_mechanisms(system));
+}
+
+}  // namespace
+}  // namespace cmfm::test
