@@ -33,23 +33,32 @@ struct ModalOptions {
   double tolerance = 1e-10;   ///< relative tolerance of the Ritz values (Spectra)
   int max_iterations = 1000;  ///< restarts of the implicitly restarted Lanczos method
   /// |omega^2| below this counts as a zero-energy mode [rad^2/s^2]; used to detect mechanisms
-  /// (a supported model must have none, a free one at most six). Default:
-  /// default_zero_eigenvalue(system).
+  /// (a supported model must have none, a free one at most six). Default (unset): each mode
+  /// against 100 times the round-off of its own eigenvalue (see default_zero_eigenvalue).
   std::optional<double> zero_eigenvalue;
   bool check_mechanisms = true;  ///< throw MechanismError on a zero-energy mode of a supported model
   /// Also solve (K_s - sigma M) w_i = C1 v_i for the first N modes with the eigensolver's own
   /// factorisation: the static-correction vectors of coriolis_corrected_basis, for the price of
   /// N solves instead of a second factorisation (ModalBasis::coriolis_correction).
   int coriolis_correction = 0;
+  /// Terms of the correction per mode (1 to 3): w_i1 = (K_s - sigma M)^-1 C1 v_i and
+  /// w_i(t+1) = (K_s - sigma M)^-1 M w_it, the first terms of the Neumann series
+  /// (K - omega_i^2 M)^-1 = sum_t omega_i^(2(t-1)) (K^-1 M)^(t-1) K^-1 of the exact first-order
+  /// Coriolis distortion. What the basis then misses of it shrinks like
+  /// (omega_i / omega_(m+1))^(2 t), omega_(m+1) the first mode left out.
+  int coriolis_correction_terms = 1;
 };
 
 struct ModalBasis {
   Eigen::VectorXd eigenvalues;  ///< omega^2 [rad^2/s^2], ascending; negative beyond a divergence
   Eigen::MatrixXd shapes;       ///< V (n x count), V^T M V = I
-  /// (K_s - sigma M)^-1 C1 v_i for the first ModalOptions::coriolis_correction modes (n x N).
+  /// (K_s - sigma M)^-1 C1 v_i, and the further terms (ModalOptions::coriolis_correction_terms),
+  /// for the first ModalOptions::coriolis_correction modes: n x (N terms), mode by mode (the
+  /// columns of mode i are i terms ... i terms + terms - 1).
   Eigen::MatrixXd coriolis_correction;
-  int iterations = 0;  ///< Lanczos restarts used
-  int operations = 0;  ///< shift-invert solves used
+  int coriolis_correction_terms = 1;  ///< terms per corrected mode in coriolis_correction
+  int iterations = 0;                 ///< Lanczos restarts used
+  int operations = 0;                 ///< shift-invert solves used
 
   int count() const { return static_cast<int>(eigenvalues.size()); }
   /// omega_i [rad/s]: sqrt(omega^2), or minus sqrt(-omega^2) for a negative eigenvalue.
@@ -58,13 +67,17 @@ struct ModalBasis {
   double frequency_hz(int i) const;
 };
 
-/// max(1e-6, 1e-13 max_j K_jj / M_jj) [rad^2/s^2]: the largest round-off of a computed zero
-/// eigenvalue, with a margin, for this system's conditioning.
+/// max(1e-6, 1e-13 max_j K_jj / M_jj) [rad^2/s^2]: a bound on the round-off of a computed zero
+/// eigenvalue over the whole model. The mechanism check does not use it: it judges each mode
+/// against the round-off of its own eigenvalue (100 eps sqrt(sum_jk (K_jk v_j v_k)^2)), which
+/// a soft mode of a large model (0.8 Hz at W = 2 m) passes and this bound did not.
 double default_zero_eigenvalue(const System& system);
 
 /// Throws MechanismError (naming the DOFs that move) when the model has a zero-energy mode it
 /// should not have: any in a supported model, more than six in a free one. Solves for the lowest
-/// twelve modes; cmfm check uses it.
+/// seven modes; cmfm check uses it. Throws NumericalError when the lowest modes lie between one
+/// and 100 round-offs of zero (a mesh too fine for its section: they can be neither computed nor
+/// called a mechanism).
 void check_mechanisms(const System& system);
 
 /// Undamped modes. Throws InputError for a bad count or a non-finite option, NumericalError when

@@ -32,8 +32,13 @@ double default_zero_eigenvalue(const System& system) {
 }
 
 void check_mechanisms(const System& system) {
+  // Seven modes tell: a supported model may have no zero mode, a free one six. The eigenvalues
+  // are judged against 1 and 100 round-offs, so a Ritz tolerance of 1e-8 suffices; on a mesh
+  // whose lowest modes are lost in round-off (1e5 elements) the Lanczos restarts for twelve
+  // modes at 1e-10 took most of the time.
   ModalOptions options;
-  options.count = std::min<int>(12, static_cast<int>(system.size()) - 1);
+  options.count = std::min<int>(7, static_cast<int>(system.size()) - 1);
+  options.tolerance = 1e-8;
   if (options.count >= 1)
     undamped_modes(system, options);
 }
@@ -55,6 +60,10 @@ ModalBasis undamped_modes(const System& system, const ModalOptions& options,
   if (!(options.tolerance > 0) || !std::isfinite(options.tolerance)) {
     throw InputError("undamped modes", "the tolerance must be positive and finite",
                      "give a tolerance such as 1e-10");
+  }
+  if (options.coriolis_correction_terms < 1 || options.coriolis_correction_terms > 3) {
+    throw InputError("undamped modes", "coriolis_correction_terms must be 1, 2 or 3",
+                     "give the number of terms of the correction per mode");
   }
   if (options.max_iterations < 1) {
     throw InputError("undamped modes", "max_iterations must be at least 1",
@@ -105,18 +114,23 @@ ModalBasis undamped_modes(const System& system, const ModalOptions& options,
   }
 
   const int corrected = std::clamp(options.coriolis_correction, 0, basis.count());
+  basis.coriolis_correction_terms = options.coriolis_correction_terms;
   if (corrected > 0) {
+    const int terms = options.coriolis_correction_terms;
     const Eigen::MatrixXd loads = system.coriolis.free * basis.shapes.leftCols(corrected);
-    basis.coriolis_correction.resize(n, corrected);
-    for (int i = 0; i < corrected; ++i)
-      op.perform_op(loads.col(i).data(), basis.coriolis_correction.col(i).data());
+    basis.coriolis_correction.resize(n, corrected * terms);
+    for (int i = 0; i < corrected; ++i) {
+      op.perform_op(loads.col(i).data(), basis.coriolis_correction.col(i * terms).data());
+      for (int t = 1; t < terms; ++t) {
+        const Eigen::VectorXd load = mass * basis.coriolis_correction.col(i * terms + t - 1);
+        op.perform_op(load.data(), basis.coriolis_correction.col(i * terms + t).data());
+      }
+    }
   }
 
   if (options.check_mechanisms) {
-    const double threshold =
-        options.zero_eigenvalue ? *options.zero_eigenvalue : default_zero_eigenvalue(system);
-    detail::check_zero_energy_modes(mass, system.dofs, system.rigid_influence, basis.eigenvalues,
-                                    basis.shapes, threshold);
+    detail::check_zero_energy_modes(stiffness, mass, system.dofs, system.rigid_influence, basis.eigenvalues,
+                                    basis.shapes, options.zero_eigenvalue);
   }
   return basis;
 }
