@@ -50,12 +50,21 @@ int run_check(const Common& common) {
   progress.stage("checking for mechanisms");
   cmfm::check_mechanisms(system);
   // The operating point's stability on the default basis of cmfm coriolis (20 undamped modes).
+  // A model with fewer than two free DOFs has no modes to solve for: with nothing that moves (or
+  // one DOF that the mechanism check found held by a spring) there is nothing that can diverge.
   const cmfm::OperatingConditions conditions{file.operating_point.mass_flow, file.operating_point.pressure};
-  const cli::Reduced reduced = cli::reduce_model(system, conditions.pressure, cli::BasisArgs{}, 1, progress);
-  const cli::StabilityReport stability =
-      cli::assess_operating_point(system, reduced.model, conditions, 0.0,
-                                  "projected quadratic problem on " + std::to_string(reduced.modes.count()) +
-                                      " undamped modes, assembled damping");
+  cli::StabilityReport stability;
+  if (system.size() < 2) {
+    stability.conditions = conditions;
+    stability.checked = "nothing: " + std::to_string(system.size()) + " free DOFs";
+  } else {
+    const cli::Reduced reduced =
+        cli::reduce_model(system, conditions.pressure, cli::BasisArgs{}, 1, progress);
+    stability = cli::assess_operating_point(system, reduced.model, conditions, 0.0,
+                                            "projected quadratic problem on " +
+                                                std::to_string(reduced.modes.count()) +
+                                                " undamped modes, assembled damping");
+  }
   cli::require_stability(common, stability);
   const cmfm::Model& model = file.model;
   Eigen::Vector3d low = model.nodes().front().position, high = low;

@@ -4,7 +4,10 @@ file(GLOB cmfm_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*
 add_executable(cmfm_tests ${cmfm_test_sources})
 target_link_libraries(cmfm_tests PRIVATE cmfm::cmfm GTest::gtest_main)
 target_compile_options(cmfm_tests PRIVATE ${cmfm_warnings})
-target_compile_definitions(cmfm_tests PRIVATE CMFM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The tests that compare with SciPy run the Python of the tests (the project's .venv/).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+target_compile_definitions(cmfm_tests PRIVATE CMFM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                              CMFM_PYTHON="${Python3_EXECUTABLE}")
 include(GoogleTest)
 gtest_discover_tests(cmfm_tests DISCOVERY_TIMEOUT 60)
 

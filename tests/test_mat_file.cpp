@@ -204,8 +204,8 @@ TEST_F(MatFile, SameVariablesGiveTheSameBytesAndNoVariablesAHeaderOnly) {
   EXPECT_TRUE(reader.names().empty());
 }
 
-// scipy.io.loadmat's view of the file, which Python users of the export rely on (skipped when
-// python3 with scipy is not on the PATH).
+// scipy.io.loadmat's view of the file, which Python users of the export rely on; run by the
+// tests' Python (CMFM_PYTHON, the project's .venv/ that scripts/setup.sh makes).
 TEST_F(MatFile, ScipyLoadmatReadsEveryKind) {
   write_mat_file(path("model.mat"), sample_variables());
   write_mat_file(path("text.mat"), {{"s", std::string("\xCE\xA9 \xF0\x9F\x98\x80|\x80")}});
@@ -217,11 +217,8 @@ TEST_F(MatFile, ScipyLoadmatReadsEveryKind) {
     hex_values += buffer;
   }
   const std::string script = R"(import sys
-try:
-    import numpy as np
-    import scipy.io
-except ImportError:
-    sys.exit(77)
+import numpy as np
+import scipy.io
 d = scipy.io.loadmat(sys.argv[1])
 A = d["A"]
 assert A.dtype == np.float64 and A.shape == (3, 2), (A.dtype, A.shape)
@@ -247,11 +244,9 @@ assert scipy.io.loadmat(sys.argv[2])["s"][0] == "\u03a9 \U0001F600|\ufffd"
 )";
   std::ofstream(path("check.py")) << script;
   const std::string command =
-      "python3 '" + path("check.py") + "' '" + path("model.mat") + "' '" + path("text.mat") + "'";
+      "'" CMFM_PYTHON "' '" + path("check.py") + "' '" + path("model.mat") + "' '" + path("text.mat") + "'";
   const int status = std::system(command.c_str());
   ASSERT_TRUE(WIFEXITED(status)) << status;
-  if (WEXITSTATUS(status) == 77 || WEXITSTATUS(status) == 127)
-    GTEST_SKIP() << "python3 with numpy and scipy is not on the PATH";
   EXPECT_EQ(WEXITSTATUS(status), 0) << "scipy.io.loadmat disagrees, see the traceback above";
 }
 
