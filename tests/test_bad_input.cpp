@@ -705,20 +705,7 @@ TEST(BadInputModal, NonFiniteTolerance) {
 // A NaN zero_eigenvalue makes |omega^2| < threshold false for every mode: unchecked, a mechanism
 // that the default threshold reports (a hinge free in rz between two beams) passes silently.
 TEST(BadInputModal, NonFiniteZeroEigenvalue) {
-  Model model;
-  const std::size_t mat = model.add_material(steel());
-  const std::size_t rod = model.add_section(Section::circular_rod("rod", 0.01));
-  const std::size_t a = model.add_node("a", {0, 0, 0}), b = model.add_node("b", {0.2, 0, 0});
-  const std::size_t c = model.add_node("c", {0.2, 0, 0}), d = model.add_node("d", {0.4, 0, 0});
-  model.add_beam({"e1", {a, b}, rod, mat, Vector3::UnitZ()});
-  model.add_beam({"e2", {c, d}, rod, mat, Vector3::UnitZ()});
-  Bushing hinge;
-  hinge.name = "hinge";
-  hinge.nodes = {b, c};
-  hinge.stiffness = (Eigen::Matrix<double, 6, 1>() << 1e7, 1e7, 1e7, 1e3, 1e3, 0).finished().asDiagonal();
-  model.add_bushing(hinge);
-  model.fix(a);
-  const System system = assemble(model);
+  const System system = assemble(hinged_beam_pair());
   ModalOptions options;
   options.count = 4;
   expect_rejected<MechanismError>(AT, [&] { undamped_modes(system, options); },

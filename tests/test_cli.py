@@ -25,6 +25,8 @@ import time
 import numpy as np
 import pytest
 
+from cli_support import header, run
+
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
 BAD = HERE / "bad_models"
@@ -34,25 +36,6 @@ LOCATION = re.compile(r"\.yaml:\d+:\d+:|^error: --?[A-Za-z]", re.MULTILINE)
 # The first line of a bad-input message: "FILE:LINE:COLUMN: error: ..."
 ERROR_LINE = re.compile(r"^(?P<file>.*\.yaml):(?P<line>\d+):(?P<column>\d+): error: ")
 CORPUS = sorted(BAD.glob("*.yaml"))
-
-
-def run(cmfm, *args, cwd=None, timeout=120):
-    """Runs cmfm with pipes (not a terminal) and returns (status, stdout, stderr) as text."""
-    process = subprocess.run([cmfm, *map(str, args)], cwd=cwd, capture_output=True, timeout=timeout)
-    return (process.returncode, process.stdout.decode("utf-8", "replace"), process.stderr.decode("utf-8", "replace"))
-
-
-def header(path):
-    """The '# key: value' lines at the top of a corpus file, as {key: [values]}."""
-    meta = {}
-    with open(path, "rb") as f:
-        for raw in f:
-            line = raw.decode("utf-8", "replace").rstrip("\r\n")
-            match = re.match(r"#\s*([a-z-]+):\s*(.*)$", line)
-            if not match:
-                break
-            meta.setdefault(match.group(1), []).append(match.group(2).strip())
-    return meta
 
 
 def assert_bad_input(status, out, err, expected=(), where=None):

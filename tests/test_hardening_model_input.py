@@ -17,6 +17,8 @@ import subprocess
 
 import pytest
 
+from cli_support import header, run
+
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
 BAD = HERE / "bad_models"
@@ -25,25 +27,6 @@ BAD_EVALUATIONS = sorted((HERE / "bad_evaluations" / "input").glob("*.yaml"))
 EXAMPLE = ROOT / "examples" / "straight_pipe.yaml"
 CONTROL_EXAMPLE = ROOT / "examples" / "control" / "ch3_two_mass.yaml"
 ERROR_LINE = re.compile(r"^(?P<file>.*\.yaml):(?P<line>\d+):(?P<column>\d+): error: ")
-
-
-def run(program, *args, cwd=None, timeout=120):
-    """Runs a program with pipes and returns (status, stdout, stderr) as text (from tests/test_cli.py)."""
-    process = subprocess.run([program, *map(str, args)], cwd=cwd, capture_output=True, timeout=timeout)
-    return (process.returncode, process.stdout.decode("utf-8", "replace"), process.stderr.decode("utf-8", "replace"))
-
-
-def header(path):
-    """The '# key: value' lines at the top of a corpus file, as {key: [values]} (from tests/test_cli.py)."""
-    meta = {}
-    with open(path, "rb") as f:
-        for raw in f:
-            line = raw.decode("utf-8", "replace").rstrip("\r\n")
-            match = re.match(r"#\s*([a-z-]+):\s*(.*)$", line)
-            if not match:
-                break
-            meta.setdefault(match.group(1), []).append(match.group(2).strip())
-    return meta
 
 
 def assert_error_at(status, out, err, path, line, column, expected):

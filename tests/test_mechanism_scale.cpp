@@ -30,24 +30,11 @@ TEST(MechanismScale, ScaledWindowIsNotAMechanism) {
   EXPECT_LT(modes.eigenvalues[0], 219.0);  // below the old threshold: the case the issue reports
 }
 
-// The hinge of test_bad_input.cpp (two beams joined by a bushing free in rz) at two scales: the
+// The hinge of test_support.hpp (two beams joined by a bushing free in rz) at two scales: the
 // mechanism is found at both, and the message lists the eigenvalue judged in Hz.
 TEST(MechanismScale, HingeIsAMechanismAtAnyScale) {
   for (const double scale : {1.0, 100.0}) {
-    Model model;
-    const std::size_t mat = model.add_material(steel());
-    const std::size_t rod = model.add_section(Section::circular_rod("rod", 0.01 * scale));
-    const std::size_t a = model.add_node("a", {0, 0, 0}), b = model.add_node("b", {0.2 * scale, 0, 0});
-    const std::size_t c = model.add_node("c", {0.2 * scale, 0, 0}),
-                      d = model.add_node("d", {0.4 * scale, 0, 0});
-    model.add_beam({"e1", {a, b}, rod, mat, Vector3::UnitZ()});
-    model.add_beam({"e2", {c, d}, rod, mat, Vector3::UnitZ()});
-    Bushing hinge;
-    hinge.name = "hinge";
-    hinge.nodes = {b, c};
-    hinge.stiffness = (Eigen::Matrix<double, 6, 1>() << 1e7, 1e7, 1e7, 1e3, 1e3, 0).finished().asDiagonal();
-    model.add_bushing(hinge);
-    model.fix(a);
+    const Model model = hinged_beam_pair(scale);
     const System system = assemble(model);
     try {
       check_mechanisms(system);

@@ -67,4 +67,25 @@ inline Material steel() {
   return Material::from_poisson("steel", 200e9, 0.3, 7800);
 }
 
+/// A real mechanism: two beams of a round rod (diameter 0.01 scale, 0.2 scale long each) along x,
+/// the first clamped at 'a', joined at 'b'-'c' by a bushing that is stiff in everything but rz
+/// (its rz stiffness 0): the second beam swings about z without strain.
+inline Model hinged_beam_pair(double scale = 1.0) {
+  Model model;
+  const std::size_t mat = model.add_material(steel());
+  const std::size_t rod = model.add_section(Section::circular_rod("rod", 0.01 * scale));
+  const std::size_t a = model.add_node("a", {0, 0, 0}), b = model.add_node("b", {0.2 * scale, 0, 0});
+  const std::size_t c = model.add_node("c", {0.2 * scale, 0, 0}),
+                    d = model.add_node("d", {0.4 * scale, 0, 0});
+  model.add_beam({"e1", {a, b}, rod, mat, Vector3::UnitZ()});
+  model.add_beam({"e2", {c, d}, rod, mat, Vector3::UnitZ()});
+  Bushing hinge;
+  hinge.name = "hinge";
+  hinge.nodes = {b, c};
+  hinge.stiffness = (Eigen::Matrix<double, 6, 1>() << 1e7, 1e7, 1e7, 1e3, 1e3, 0).finished().asDiagonal();
+  model.add_bushing(hinge);
+  model.fix(a);
+  return model;
+}
+
 }  // namespace cmfm::test
