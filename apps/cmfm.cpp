@@ -118,6 +118,10 @@ int run_check(const Common& common) {
 }
 
 int run_modes(const Common& common, int count, std::optional<double> flow) {
+  // The eigensolver's bound holds for every model: refused at once, before the model is loaded.
+  cli::check_at_most(
+      "--count", count, cli::kMaxModes,
+      "the eigensolver handles at most " + std::to_string(cli::kMaxModes) + " modes in seconds");
   Progress progress;
   const auto [file, system] = load_and_assemble(common, progress);
   cmfm::ModalOptions options;
