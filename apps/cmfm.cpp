@@ -48,7 +48,7 @@ int run_check(const Common& common) {
   Progress progress;
   const auto [file, system] = load_and_assemble(common, progress);
   progress.stage("checking for mechanisms");
-  cmfm::check_mechanisms(system);
+  cmfm::check_mechanisms(system, progress.callback());
   // The operating point's stability on the default basis of cmfm coriolis (20 undamped modes).
   // A model with fewer than two free DOFs has no modes to solve for: with nothing that moves (or
   // one DOF that the mechanism check found held by a spring) there is nothing that can diverge.

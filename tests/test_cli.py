@@ -120,7 +120,9 @@ def test_huge_file_is_refused_quickly(cmfm, tmp_path):
 
 def test_set_unknown_parameter(cmfm):
     status, out, err = run(cmfm, "check", EXAMPLE, "--set", "LL=0.5")
-    assert_bad_input(status, out, err, ["--set LL", "no parameter 'LL'", "did you mean 'L'"])
+    assert_bad_input(status, out, err, ["no parameter 'LL'", "did you mean 'L'"])
+    # A command-line error names the option and has no file position.
+    assert err.startswith("error: --set LL: "), err
 
 
 def test_set_not_a_number(cmfm):

@@ -77,8 +77,8 @@ double default_zero_eigenvalue(const System& system);
 /// should not have: any in a supported model, more than six in a free one. Solves for the lowest
 /// seven modes; cmfm check uses it. Throws NumericalError when the lowest modes lie between one
 /// and 100 round-offs of zero (a mesh too fine for its section: they can be neither computed nor
-/// called a mechanism).
-void check_mechanisms(const System& system);
+/// called a mechanism). The optional progress is the eigensolver's, as for undamped_modes.
+void check_mechanisms(const System& system, const ProgressCallback& progress = {});
 
 /// Undamped modes. Throws InputError for a bad count or a non-finite option, NumericalError when
 /// the factorisation fails or the eigensolver does not converge (it reports how many of the

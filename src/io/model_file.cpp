@@ -412,9 +412,9 @@ void Loader::build_parameters() {
       for (const auto& entry : result_.parameters)
         names.push_back(entry.first);
       const std::string guess = suggestion(name, names);
-      throw ModelFileError({result_.files.front(), 1, 1},
-                           "--set " + name + ": the model has no parameter '" + name + "'",
-                           guess.empty() ? "parameters: " + join(names) : "did you mean '" + guess + "'?");
+      // A command-line error, not the file's: named by its option, with no file position.
+      throw InputError("--set " + name, "the model has no parameter '" + name + "'",
+                       guess.empty() ? "parameters: " + join(names) : "did you mean '" + guess + "'?");
     }
   }
 }

@@ -31,7 +31,7 @@ double default_zero_eigenvalue(const System& system) {
   return detail::zero_eigenvalue_threshold(system.stiffness.free, system.mass.free);
 }
 
-void check_mechanisms(const System& system) {
+void check_mechanisms(const System& system, const ProgressCallback& progress) {
   // Seven modes tell: a supported model may have no zero mode, a free one six. The eigenvalues
   // are judged against 1 and 100 round-offs, so a Ritz tolerance of 1e-8 suffices; on a mesh
   // whose lowest modes are lost in round-off (1e5 elements) the Lanczos restarts for twelve
@@ -40,7 +40,7 @@ void check_mechanisms(const System& system) {
   options.count = std::min<int>(7, static_cast<int>(system.size()) - 1);
   options.tolerance = 1e-8;
   if (options.count >= 1)
-    undamped_modes(system, options);
+    undamped_modes(system, options, progress);
 }
 
 ModalBasis undamped_modes(const System& system, const ModalOptions& options,
