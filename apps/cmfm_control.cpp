@@ -422,10 +422,19 @@ int run_program(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
-    const int status = app.exit(error);
-    return status == 0 ? 0 : kExitBadInput;
+    if (error.get_exit_code() == 0)
+      return app.exit(error);  // --help
+    // In the form of every other command-line error: "error: " and what is wrong with which option.
+    std::fprintf(stderr, "error: %s. run 'cmfm-control --help' for the options\n", error.what());
+    return kExitBadInput;
   }
   try {
+    // An empty folder name would otherwise be silently ignored.
+    if (app.count("--csv") && outputs.csv_dir.empty())
+      throw cmfm::InputError("--csv ''", "is an empty folder name", "give the folder to write the CSVs into");
+    if (app.count("--plot") && outputs.plot_dir.empty())
+      throw cmfm::InputError("--plot ''", "is an empty folder name",
+                             "give the folder to write the plots into");
     // NAME=EXPRESSION; the loader evaluates the expression as it would the file's value.
     std::map<std::string, std::string> overrides;
     for (const auto& setting : settings) {

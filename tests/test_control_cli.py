@@ -418,7 +418,7 @@ EXPECTED = {
     "no_actuation_frequency.yaml": "no actuation frequency",
     "thesis_value_unknown_strategy.yaml": "there is no strategy 'pasive'",
     "too_many_points_per_decade.yaml": "between 10 and 1e5",
-    "fxlms_run_too_long.yaml": "more than 1e8 samples",
+    "fxlms_run_too_long.yaml": "more than 1e7 samples",
     "state_space_not_a_file.yaml": "not a regular file",
     "inputs_json_number_overflow.yaml": "inputs_json_number_overflow.json:1:25: JSON error",
     "inputs_mat_claims_400m_values.yaml": "claim 400000000 x 1 values, more than the file's 3072 bytes",

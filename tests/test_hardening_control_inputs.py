@@ -272,6 +272,17 @@ def test_a_discrete_time_mat_plant_from_python_control_is_refused(cmfm_control, 
     result = run(cmfm_control, evaluation(tmp_path, "plant.mat"), expect=2)
     assert "sample time dt = 0.0001" in result.stderr and "discrete-time" in result.stderr
     assert "d2c" in result.stderr
+    # A sample time stored as a kind the reader skips (a cell, a struct, sparse, complex) is refused
+    # too, never read as a continuous plant.
+    import scipy.sparse
+    for other in (np.array([1e-4], dtype=object), {"v": 1e-4}, scipy.sparse.csc_matrix([[1e-4]]), 1e-4j):
+        scipy.io.savemat(tmp_path / "plant.mat", {**variables, "dt": other})
+        result = run(cmfm_control, evaluation(tmp_path, "plant.mat"), expect=2)
+        assert "sample time 'dt' that is not a real number" in result.stderr, result.stderr
+    # A complex A is named as such, not called missing.
+    scipy.io.savemat(tmp_path / "plant.mat", {**variables, "dt": 0.0, "A": discrete.A * (1 + 1j)})
+    result = run(cmfm_control, evaluation(tmp_path, "plant.mat"), expect=2)
+    assert "'A' in the .mat file is not a real matrix" in result.stderr, result.stderr
     # dt = 0 is python-control's continuous time: read as before.
     variables.update({"A": continuous.A, "B": continuous.B, "C": continuous.C, "D": continuous.D, "dt": 0.0})
     scipy.io.savemat(tmp_path / "plant.mat", variables)

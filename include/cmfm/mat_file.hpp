@@ -27,6 +27,7 @@ void write_mat_file(const std::string& path, const std::vector<MatVariable>& var
 /// regular file of at most 64 MiB, and its compressed variables inflate to at most 64 MiB in all;
 /// every size in it is checked against the bytes there before anything is allocated. Throws
 /// InputError naming the path (and the byte) when the file cannot be read or is not intact.
-std::vector<MatVariable> read_mat_file(const std::string& path);
+/// `skipped`, when given, receives the names of the variables skipped.
+std::vector<MatVariable> read_mat_file(const std::string& path, std::vector<std::string>* skipped = nullptr);
 
 }  // namespace cmfm

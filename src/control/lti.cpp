@@ -266,15 +266,25 @@ StateSpaceModel feedback(const StateSpaceModel& plant, const StateSpaceModel& co
   // y = C x + D (r + sigma (Ck xk + Dk y))  =>  (I - sigma D Dk) y = C x + sigma D Ck xk + D r.
   const Eigen::MatrixXd loop = Eigen::MatrixXd::Identity(p, p) - sigma * plant.D * controller.D;
   const Eigen::PartialPivLU<Eigen::MatrixXd> loop_lu(loop);
-  // Singular relative to the terms it is the difference of (1 and D Dk): the LU's own rcond is 1
-  // for any non-zero 1 x 1 matrix, and a round-off residue 1 - 1 = 2e-16 would pass it.
-  const double smallest = p > 0 ? Eigen::JacobiSVD<Eigen::MatrixXd>(loop).singularValues()(p - 1) : 1.0;
-  const double terms = 1.0 + (plant.D * controller.D).norm();
-  if (p > 0 && !(smallest > 1e-12 * terms)) {
+  // Singular within the round-off of the terms it is formed from (Rohn's componentwise distance
+  // to singularity): with E = I + |D Dk| the entrywise size of those terms, a relative
+  // perturbation eta of them makes the matrix singular iff eta rho(|loop^-1| E) >= 1. Round-off
+  // is taken as eta = 1e-12 (a margin over eps for the products that formed D Dk). A norm- or
+  // singular-value test is wrong both ways: the LU's rcond is 1 for any non-zero 1 x 1 matrix,
+  // so 1 - 1 = 2e-16 passed, and [[1, 0], [c, 1]] (a large gain on a triangular loop, determinant
+  // 1) has a smallest singular value 1/c and was refused.
+  double growth = std::numeric_limits<double>::infinity();
+  if (p > 0) {
+    const Eigen::MatrixXd sizes = Eigen::MatrixXd::Identity(p, p) + (plant.D * controller.D).cwiseAbs();
+    const Eigen::MatrixXd amplified = loop_lu.inverse().cwiseAbs() * sizes;
+    if (amplified.allFinite())
+      growth = amplified.eigenvalues().cwiseAbs().maxCoeff();
+  }
+  if (p > 0 && !(1e-12 * growth < 1.0)) {
     throw InputError("feedback",
                      "the loop is not well posed: I " + std::string(sigma < 0 ? "+" : "-") +
-                         " D_plant D_controller is singular (smallest singular value " +
-                         format_number(smallest) + " against terms of size " + format_number(terms) + ")",
+                         " D_plant D_controller is singular within round-off (componentwise distance " +
+                         format_number(1.0 / growth) + ")",
                      "remove the direct feedthrough of the plant or of the controller");
   }
   Eigen::MatrixXd output_on_states(p, n + nk);

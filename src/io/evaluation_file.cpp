@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <filesystem>
@@ -26,7 +27,9 @@ using control::TransferFunction;
 using detail::Located;
 
 constexpr int kFormatVersion = 1;
-constexpr double kStandardGravity = 9.80665;  // [m/s^2], for PSDs given in g^2/Hz
+constexpr double kStandardGravity = 9.80665;   // [m/s^2], for PSDs given in g^2/Hz
+constexpr double kMaxGridPoints = 1e5;         // the base frequency grid (before refinement)
+constexpr std::size_t kMaxStrategyName = 100;  // characters
 
 // Regular files up to 64 MiB: a device (/dev/zero) or a huge file would read without end, a FIFO
 // would block.
@@ -67,7 +70,7 @@ class EvaluationLoader : private detail::YamlReader {
                 "transmissibility", "region_of_interest_hz", "frequency_range_hz", "points_per_decade",
                 "error", "noise", "singular_value", "thesis"},
                {"cmfm_control", "plants", "strategies", "transmissibility", "region_of_interest_hz"});
-    const int version = static_cast<int>(number(child(doc, "cmfm_control"), "cmfm_control"));
+    const int version = whole_number(child(doc, "cmfm_control"), "cmfm_control", 1000);
     if (version != kFormatVersion)
       fail(child(doc, "cmfm_control"), "format version " + std::to_string(version) + " is not supported",
            "write 'cmfm_control: 1'");
@@ -103,11 +106,21 @@ class EvaluationLoader : private detail::YamlReader {
       spec.max_frequency_hz = range.second;
     }
     if (has(doc, "points_per_decade")) {
-      spec.points_per_decade =
-          static_cast<int>(positive(child(doc, "points_per_decade"), "points_per_decade"));
-      if (spec.points_per_decade < 10 || spec.points_per_decade > 100000)
+      spec.points_per_decade = whole_number(child(doc, "points_per_decade"), "points_per_decade", 100000);
+      if (spec.points_per_decade < 10)
         fail(child(doc, "points_per_decade"), "points_per_decade must be between 10 and 1e5",
              "give 100 ... 1000 (the resonances are refined on top of it)");
+      // The grid's size bounds the work (a frequency response per point and strategy): 1e5 base
+      // points evaluate within seconds on the 600-state plants, 1.2e6 (12 decades at 1e5) took a
+      // minute.
+      const double decades = std::log10(spec.max_frequency_hz / spec.min_frequency_hz);
+      if (decades * spec.points_per_decade > kMaxGridPoints) {
+        fail(child(doc, "points_per_decade"),
+             "the grid would have " + detail::format_number(decades * spec.points_per_decade, 3) +
+                 " points (" + detail::format_number(decades, 3) + " decades), more than " +
+                 detail::format_number(kMaxGridPoints, 3),
+             "give fewer points_per_decade or a narrower frequency_range_hz");
+      }
     }
     if (spec.max_frequency_hz > 1e12 * spec.min_frequency_hz)
       fail(child(doc, "frequency_range_hz"), "the frequency range spans more than 12 decades",
@@ -460,6 +473,14 @@ class EvaluationLoader : private detail::YamlReader {
       control::StrategySpec strategy;
       strategy.name = text(child(node, "name"), "strategy name");
       const std::string what = "strategy '" + strategy.name + "'";
+      // The name labels the report's rows and names the curves' files (transmissibility_NAME.csv:
+      // a file name holds at most 255 bytes).
+      if (strategy.name.empty() || strategy.name.size() > kMaxStrategyName) {
+        fail(child(node, "name"),
+             "a strategy name must have 1 to " + std::to_string(kMaxStrategyName) + " characters, not " +
+                 std::to_string(strategy.name.size()),
+             "give the strategy a short name");
+      }
       if (!strategy_nodes_.emplace(strategy.name, node).second)
         fail(child(node, "name"), what + " is defined twice", "give every strategy its own name");
       // --csv and --plot name each curve's file after the strategy: names that differ only in case or
@@ -693,11 +714,13 @@ class EvaluationLoader : private detail::YamlReader {
       run.band_low_hz = band.first;
       run.band_high_hz = band.second;
       if (has(p, "band_order"))
-        run.band_order = static_cast<int>(positive(child(p, "band_order"), "band_order"));
+        run.band_order = whole_number(child(p, "band_order"), "band_order", 1000);
       run.duration_s = positive(child(p, "duration_s"), "duration_s");
-      // 1e8 samples take about 30 s to simulate: beyond that a typing error is more likely than intent.
-      if (run.duration_s / sample_time > 1e8)
-        fail(child(p, "duration_s"), "the FxLMS run would simulate more than 1e8 samples",
+      // The simulation keeps its histories (about 55 bytes per sample) and runs at a few hundred ns
+      // per sample: 1e7 samples (1000 s at 10 kHz, ten times the thesis' settling) stay within a
+      // few seconds and 1 GB; 1e8 needed 5.5 GB.
+      if (run.duration_s / sample_time > 1e7)
+        fail(child(p, "duration_s"), "the FxLMS run would simulate more than 1e7 samples",
              "give a shorter duration_s (the thesis' weights settle within about 100 s)");
       if (has(p, "secondary_gain"))
         run.secondary_gain = number(child(p, "secondary_gain"), "secondary_gain");
@@ -769,7 +792,7 @@ class EvaluationLoader : private detail::YamlReader {
     check_keys(demodulation, "demodulation", {"cutoff_hz", "bessel_order"}, {"cutoff_hz"});
     const double cutoff = positive(child(demodulation, "cutoff_hz"), "cutoff_hz");
     const int order = has(demodulation, "bessel_order")
-                          ? static_cast<int>(positive(child(demodulation, "bessel_order"), "bessel_order"))
+                          ? whole_number(child(demodulation, "bessel_order"), "bessel_order", 1000)
                           : 4;
     // One low-pass for all; the filter object checks the order and the cut-off against each f_act.
     std::map<double, control::DemodulationFilter> filters;
@@ -1121,11 +1144,22 @@ control::NamedSystem read_state_space_json(const std::string& path) {
 }
 
 control::NamedSystem read_state_space_mat(const std::string& path) {
-  const std::vector<MatVariable> variables = read_mat_file(path);
+  std::vector<std::string> skipped;
+  const std::vector<MatVariable> variables = read_mat_file(path, &skipped);
+  const auto is_skipped = [&](const std::string& name) {
+    return std::find(skipped.begin(), skipped.end(), name) != skipped.end();
+  };
   const auto find = [&](const char* key) -> const MatVariable& {
     for (const auto& variable : variables) {
       if (variable.name == key)
         return variable;
+    }
+    if (is_skipped(key)) {
+      throw ModelFileError({path, 1, 1},
+                           std::string("'") + key +
+                               "' in the .mat file is not a real matrix, a string or a cell of strings "
+                               "(complex, sparse, a struct or more than two dimensions)",
+                           "save it as a real dense matrix (or strings for the names)");
     }
     throw ModelFileError({path, 1, 1}, std::string("the .mat file has no variable '") + key + "'",
                          "give a file written by 'cmfm statespace -o model.mat'");
@@ -1138,6 +1172,17 @@ control::NamedSystem read_state_space_mat(const std::string& path) {
     return *value;
   };
   for (const char* name : kSampleTimeNames) {
+    // A sample time of any other kind (a cell, a struct, sparse, complex) is not a continuous
+    // system's either: refused as one that is not 0.
+    if (is_skipped(name)) {
+      throw ModelFileError(
+          {path, 1, 1},
+          std::string("the state space has a sample time '") + name +
+              "' that is not a real number (a cell, a struct, sparse or complex): it "
+              "may be a discrete-time model, and cmfm-control evaluates continuous-time "
+              "plants only",
+          std::string("save the continuous-time model without '") + name + "' (or with " + name + " = 0)");
+    }
     for (const auto& variable : variables) {
       const auto* value = std::get_if<Eigen::MatrixXd>(&variable.value);
       if (variable.name == name)

@@ -288,11 +288,8 @@ std::optional<std::string> text_of(const Bytes& bytes, const ArrayHeader& header
   return text;
 }
 
-// The MatVariable form of one variable, or nothing for a kind that has none (skipped, as documented).
-std::optional<MatVariable> variable_of(const Bytes& bytes, const Element& matrix) {
-  if (matrix.size == 0)
-    return std::nullopt;  // an empty miMATRIX: MATLAB's placeholder for an empty cell element
-  const ArrayHeader header = array_header(bytes, matrix);
+// The MatVariable form of one variable, or nothing for a kind that has none.
+std::optional<MatVariable> form_of(const Bytes& bytes, const ArrayHeader& header) {
   const std::uint32_t array_class = header.array_class();
   if (array_class >= kFirstNumericClass && array_class <= kLastNumericClass) {
     // Every value takes at least one byte of the file, so more than its size cannot be there.
@@ -338,6 +335,18 @@ std::optional<MatVariable> variable_of(const Bytes& bytes, const Element& matrix
   return std::nullopt;  // structs, objects, sparse matrices, functions
 }
 
+// The MatVariable form of one variable; the name of one that has none goes to `skipped`.
+std::optional<MatVariable> variable_of(const Bytes& bytes, const Element& matrix,
+                                       std::vector<std::string>& skipped) {
+  if (matrix.size == 0)
+    return std::nullopt;  // an empty miMATRIX: MATLAB's placeholder for an empty cell element
+  const ArrayHeader header = array_header(bytes, matrix);
+  std::optional<MatVariable> variable = form_of(bytes, header);
+  if (!variable && !header.name.empty())
+    skipped.push_back(header.name);
+  return variable;
+}
+
 // The zlib stream of a miCOMPRESSED element, inflated to at most `limit` bytes.
 std::string inflated(const Bytes& bytes, const Element& compressed, std::size_t limit) {
   z_stream stream{};
@@ -369,7 +378,8 @@ std::string inflated(const Bytes& bytes, const Element& compressed, std::size_t 
 
 }  // namespace
 
-std::vector<MatVariable> read_mat_file(const std::string& path) {
+std::vector<MatVariable> read_mat_file(const std::string& path, std::vector<std::string>* skipped) {
+  std::vector<std::string> skipped_names;
   const std::string data = detail::read_input_file(path, kMaxMatBytes, "the .mat file");
   if (data.size() < 128)
     throw InputError(
@@ -396,7 +406,7 @@ std::vector<MatVariable> read_mat_file(const std::string& path) {
     const Element element = file.element(at, data.size());
     std::optional<MatVariable> variable;
     if (element.type == kMiMatrix) {
-      variable = variable_of(file, element);
+      variable = variable_of(file, element, skipped_names);
     } else if (element.type == kMiCompressed) {
       const std::string contents = inflated(file, element, kMaxMatBytes - inflated_total);
       inflated_total += contents.size();
@@ -404,7 +414,7 @@ std::vector<MatVariable> read_mat_file(const std::string& path) {
       const Element matrix = inner.element(0, contents.size());
       if (matrix.type != kMiMatrix)
         inner.fail(0, "a compressed element does not hold a variable (miMATRIX)");
-      variable = variable_of(inner, matrix);
+      variable = variable_of(inner, matrix, skipped_names);
     } else {
       file.fail(at, "a top-level element has the type " + std::to_string(element.type) +
                         ", not a variable (miMATRIX or miCOMPRESSED)");
@@ -413,6 +423,8 @@ std::vector<MatVariable> read_mat_file(const std::string& path) {
       variables.push_back(std::move(*variable));
     at = element.next;
   }
+  if (skipped)
+    *skipped = std::move(skipped_names);
   return variables;
 }
 

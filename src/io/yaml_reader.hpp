@@ -204,6 +204,10 @@ class YamlReader {
              "keep one of them");
       }
       seen.emplace(name, entry.first.Mark());
+      if (const std::size_t nul = name.find('\0'); nul != std::string::npos) {
+        fail(key, "a key in " + what + " contains a NUL character (\\0) after '" + name.substr(0, nul) + "'",
+             "remove the \\0");
+      }
       if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
         const std::string guess = suggestion(name, allowed);
         fail(key, "unknown key '" + name + "' in " + what,
@@ -249,6 +253,12 @@ class YamlReader {
                                                   "+.Inf", "+.INF", "nan",   "inf",   "-inf"};
     if (non_finite.count(expression))
       throw InputError("", what + " is not finite ('" + expression + "')", "give a finite number");
+    // A NUL ("\0" in double quotes) would end the expression early at muparser's C string:
+    // "1.0\0+5" would silently read as 1.
+    if (const std::size_t nul = expression.find('\0'); nul != std::string::npos) {
+      throw InputError("", what + " contains a NUL character (\\0) after '" + expression.substr(0, nul) + "'",
+                       "remove the \\0");
+    }
     if (decimal_comma(expression) != std::string::npos) {
       std::string with_points = expression;
       for (std::size_t at; (at = decimal_comma(with_points)) != std::string::npos;)
@@ -303,6 +313,19 @@ class YamlReader {
            "give a positive value in SI units");
     }
     return v;
+  }
+
+  // A whole number from 1 to `largest`: a count or an order. Checked before the conversion to int
+  // (2.5 would be cut to 2 silently, and 1e300 does not fit an int).
+  int whole_number(const Located& value, const std::string& what, int largest) const {
+    const double v = number(value, what);
+    if (!(v >= 1 && v <= largest && v == std::floor(v))) {
+      fail(value,
+           what + " is '" + value.node.Scalar() + "' but must be a whole number from 1 to " +
+               std::to_string(largest),
+           "give a whole number");
+    }
+    return static_cast<int>(v);
   }
 
   Vector3 vector3(const Located& value, const std::string& what) const {

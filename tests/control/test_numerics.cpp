@@ -4,6 +4,8 @@
 // here from the parameters, not by the code under test.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
+
 #include <cmath>
 #include <complex>
 
@@ -186,3 +188,35 @@ TEST(Numerics, ALibraryErrorInAStrategyNamesItsIndexAndLoop) {
 }
 
 }  // namespace
+
+// A large gain on a loop whose I - D Dk is triangular with a unit diagonal (determinant 1) is well
+// posed at any gain: the plant of a mass on a spring, inputs (a0, F), outputs (y, acc), with the
+// feedthrough D = [[0, 0], [-1, 0.5]] of the accelerometer, and negative feedback F = -2 K y, so
+// that I + D Dk = [[1, 0], [K, 1]]. The force enters y'' through B's 0.5: y'' + 2 zeta w y' +
+// (w^2 + K) y = -a0, whose poles are the roots of s^2 + 2 zeta w s + (w^2 + K).
+TEST(Numerics, LargeGainOnATriangularLoopIsWellPosed) {
+  const double w = 2 * M_PI * 10, zeta = 0.01;
+  StateSpaceModel plant;
+  plant.A = (Eigen::Matrix2d() << 0, 1, -w * w, -2 * zeta * w).finished();
+  plant.B = (Eigen::Matrix2d() << 0, 0, -1, 0.5).finished();
+  plant.C = (Eigen::Matrix2d() << 1, 0, -w * w, -2 * zeta * w).finished();
+  plant.D = (Eigen::Matrix2d() << 0, 0, -1, 0.5).finished();
+  for (const double gain : {1e6, 1e7, 1e8}) {
+    StateSpaceModel controller;
+    controller.A.resize(0, 0);
+    controller.B.resize(0, 2);
+    controller.C.resize(2, 0);
+    controller.D = (Eigen::Matrix2d() << 0, 0, 2 * gain, 0).finished();  // from (y, acc) to (a0, F)
+    const StateSpaceModel closed = feedback(plant, controller, FeedbackSign::negative);
+    const Eigen::VectorXcd poles = closed.A.eigenvalues();
+    const std::complex<double> expected =
+        -zeta * w + std::sqrt(std::complex<double>(zeta * zeta * w * w - (w * w + gain)));
+    const double closest = std::min(std::abs(poles(0) - expected), std::abs(poles(1) - expected));
+    // Relative 1e-10: a 2 x 2 eigenproblem of entries up to the gain (backward error eps |A|).
+    EXPECT_LT(closest, 1e-10 * std::abs(expected)) << "gain " << gain;
+  }
+  // An exactly singular loop is still refused: D Dk = 1 on a 1 x 1 loop with negative feedback.
+  const StateSpaceModel unit = to_state_space(TransferFunction({1.0}, {1.0}));
+  const StateSpaceModel minus_unit = to_state_space(TransferFunction({-1.0}, {1.0}));
+  EXPECT_THROW(feedback(unit, minus_unit, FeedbackSign::negative), cmfm::InputError);
+}
