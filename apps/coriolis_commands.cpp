@@ -148,7 +148,8 @@ json phase_json(const PhaseResult& result) {
 // probe flow) its phase difference.
 template <class Solve, class Pick>
 PhaseResult analyse(Solve&& solve, Pick&& pick, double flow, const SensorRows& sensors,
-                    const cmfm::SparseMatrix& mass, std::vector<cmfm::CoriolisMode>* modes_out) {
+                    const cmfm::SparseMatrix& mass, const StabilityReport& stability, int mode,
+                    std::vector<cmfm::CoriolisMode>* modes_out) {
   auto at = [&](double phi) {
     std::vector<cmfm::CoriolisMode> modes = solve(phi);
     const int index = pick(modes);
@@ -158,7 +159,18 @@ PhaseResult analyse(Solve&& solve, Pick&& pick, double flow, const SensorRows& s
   PhaseResult result;
   auto [modes, observed] = at(flow);
   result.observed = observed;
-  result.phase = cmfm::phase_difference(observed.mode, sensors.rows[0], sensors.rows[1], flow);
+  // A mode without frequency (or that the sensors no longer see) at an unstable point has
+  // diverged: say so (exit 1), not that the input asked for a mode without frequency.
+  const std::string which = "mode " + std::to_string(mode);
+  if (!(observed.mode.omega() > 0))
+    require_stable_for(stability,
+                       which + " has no frequency there (omega = 0), so no phase difference or time lag");
+  try {
+    result.phase = cmfm::phase_difference(observed.mode, sensors.rows[0], sensors.rows[1], flow);
+  } catch (const cmfm::InputError& error) {
+    require_stable_for(stability, which + " has no phase difference there: " + error.problem());
+    throw;
+  }
   result.sensitivity_flow = flow != 0 ? flow : kProbeFlow;
   if (flow != 0) {
     result.sensitivity_phase = result.phase;
@@ -321,7 +333,7 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
           [&](double phi) {
             return cmfm::coriolis_modes(reduced->model, {phi, pressure}, options);
           },
-          pick, flow, sensors, system.mass.free, &projected_modes);
+          pick, flow, sensors, system.mass.free, *stability, args.mode, &projected_modes);
     }
     projection_seconds = seconds_since(start);
     out["basis"] = basis_json(*reduced);
@@ -370,7 +382,7 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
         [&](double phi) {
           return cmfm::coriolis_modes_sparse(system, {phi, pressure}, options, progress.callback());
         },
-        pick, flow, sensors, system.mass.free, &sparse_modes);
+        pick, flow, sensors, system.mass.free, *stability, args.mode, &sparse_modes);
     sparse_seconds = seconds_since(start);
   }
   out["stable"] = stability->stability.stable;
@@ -489,6 +501,7 @@ int run_sweep(const Common& common, const SweepArgs& args) {
   // The followed mode's phase difference, in modal coordinates: a sensor reads g V z, and
   // V^T M V = I makes the identity the mass of z.
   const int followed = args.mode - 1;
+  std::string degenerate_sweep_warning;  // the first step's degenerate-mode warning, if any
   auto modal_phase = [&](const std::vector<cmfm::CoriolisMode>& modes, const cmfm::ReducedModel& reduced,
                          double flow) -> std::optional<cmfm::PhaseDifference> {
     if (!sensors || followed >= static_cast<int>(modes.size()))
@@ -500,12 +513,19 @@ int run_sweep(const Common& common, const SweepArgs& args) {
                              second = sensors->rows[1] * reduced.basis;
     cmfm::SparseMatrix identity(reduced.size(), reduced.size());
     identity.setIdentity();
+    std::optional<cmfm::ObservedMode> observed;
+    std::optional<cmfm::PhaseDifference> phase;
     try {
-      const cmfm::ObservedMode observed = cmfm::observe_mode(in_modal, followed, first, second, identity);
-      return cmfm::phase_difference(observed.mode, first, second, flow);
+      observed = cmfm::observe_mode(in_modal, followed, first, second, identity);
+      phase = cmfm::phase_difference(observed->mode, first, second, flow);
     } catch (const cmfm::InputError&) {
       return std::nullopt;  // the sensors do not see the mode at this step (it has become real, say)
     }
+    // As coriolis: a degenerate pair seen in two combinations has no phase of its own; warned once
+    // for the sweep (the first step that shows it), refused under --strict.
+    if (degenerate_sweep_warning.empty())
+      degenerate_sweep_warning = degenerate_warning(*observed, *sensors, args.mode, common.strict);
+    return phase;
   };
 
   cmfm::FlowSweep sweep;
@@ -554,6 +574,8 @@ int run_sweep(const Common& common, const SweepArgs& args) {
     }
   }
   progress.stage("done");
+  if (!degenerate_sweep_warning.empty())
+    std::fprintf(stderr, "%s: warning: %s\n", common.model_path.c_str(), degenerate_sweep_warning.c_str());
 
   json steps = json::array();
   std::ostringstream csv;
@@ -628,13 +650,12 @@ int run_sweep(const Common& common, const SweepArgs& args) {
     return 0;  // the CSV is the output
 
   if (common.json) {
-    std::cout << json_text(json{{"model", common.model_path},
-                                {"sweep", by_flow ? "mass_flow" : "fluid_density"},
-                                {"pressure_pa", pressure},
-                                {"steps", steps},
-                                {"critical", critical},
-                                {"resolution", resolution}})
-              << "\n";
+    json document{{"model", common.model_path}, {"sweep", by_flow ? "mass_flow" : "fluid_density"},
+                  {"pressure_pa", pressure},    {"steps", steps},
+                  {"critical", critical},       {"resolution", resolution}};
+    if (!degenerate_sweep_warning.empty())
+      document["warnings"] = json::array({degenerate_sweep_warning});
+    std::cout << json_text(document) << "\n";
     return 0;
   }
   std::printf("%s: %zu steps over %s\n", common.model_path.c_str(), sweep.steps.size(),

@@ -143,7 +143,7 @@ int run_statespace(const Common& common, const StateSpaceArgs& args) {
   progress.stage("building the state space");
   const cmfm::StateSpace model = cmfm::state_space(s.file.model, s.system, s.reduced.model, s.options);
   const StabilityReport stability =
-      assess_state_matrix(s.system, model.a, {s.options.mass_flow, s.options.pressure},
+      assess_state_matrix(s.system, s.reduced.model, model.a, {s.options.mass_flow, s.options.pressure},
                           "eigenvalues of the state matrix A on " + basis_description(s));
   require_stability(common, stability);
   const Eigen::Vector3d& r = model.reference_point;
@@ -245,8 +245,9 @@ int run_frf(const Common& common, const FrfArgs& args) {
   if (args.method != "full") {
     progress.stage("reduced frequency response");
     const cmfm::StateSpace model = cmfm::state_space(s.file.model, s.system, s.reduced.model, s.options);
-    stability = assess_state_matrix(s.system, model.a, {s.options.mass_flow, s.options.pressure},
-                                    "eigenvalues of the reduced model's A on " + basis_description(s));
+    stability =
+        assess_state_matrix(s.system, s.reduced.model, model.a, {s.options.mass_flow, s.options.pressure},
+                            "eigenvalues of the reduced model's A on " + basis_description(s));
     require_stability(common, *stability);
     reduced = cmfm::frequency_response(model, frequencies);
   } else {

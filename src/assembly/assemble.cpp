@@ -10,6 +10,7 @@
 #include <numeric>
 #include <set>
 
+#include "../format.hpp"
 #include "cmfm/assembly.hpp"
 #include "cmfm/elements.hpp"
 #include "cmfm/error.hpp"
@@ -385,6 +386,15 @@ SparseMatrix System::operating_stiffness(double mass_flow, double pressure) cons
     k += (mass_flow * mass_flow) * flow_stiffness.free;
   if (pressure_stiffness.free.nonZeros() > 0)
     k += pressure * pressure_stiffness.free;
+  k.makeCompressed();  // valuePtr() below: the stored values only
+  // Phi^2 N2 overflows a double past |Phi| ~ 1e154 (and its products long before): a non-finite
+  // stiffness would come back as NaN results or a failed eigensolver.
+  if (!Eigen::Map<const Eigen::VectorXd>(k.valuePtr(), k.nonZeros()).allFinite()) {
+    throw NumericalError("operating stiffness K + Phi^2 N2 + p Np at mass flow " +
+                             detail::format_number(mass_flow) + " kg/s, pressure " +
+                             detail::format_number(pressure) + " Pa",
+                         "overflows (is not finite)", "give a mass flow and pressure of a physical size");
+  }
   return k;
 }
 

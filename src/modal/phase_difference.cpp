@@ -98,6 +98,16 @@ PhaseDifference phase_difference(const CoriolisMode& mode, const Eigen::RowVecto
   PhaseDifference out;
   out.first = first_sensor.cast<Complex>() * mode.shape;
   out.second = second_sensor.cast<Complex>() * mode.shape;
+  // A mode from an eigenproblem whose products overflowed (a mass flow far beyond any physical
+  // one) reads NaN: a numerical failure, not a sensor that misses the mode.
+  if (!std::isfinite(std::abs(out.first)) || !std::isfinite(std::abs(out.second)) ||
+      !mode.shape.allFinite()) {
+    throw NumericalError("phase difference",
+                         "the sensor readings of the mode are not finite (the eigenproblem at mass flow " +
+                             detail::format_number(mass_flow, 3) + " kg/s overflowed)",
+                         "give a mass flow of a physical size (the divergence flow, from cmfm sweep --flow, "
+                         "bounds the meaningful ones)");
+  }
   // "Zero" relative to what the sensors would read of the largest displacement of the mode.
   const double reference = mode.shape.cwiseAbs().maxCoeff() *
                            std::max(first_sensor.cwiseAbs().sum(), second_sensor.cwiseAbs().sum());

@@ -251,7 +251,19 @@ StateSpace state_space(const Model& model, const System& system, const ReducedMo
   return out;
 }
 
-namespace {}  // namespace
+namespace {
+
+// A response that overflowed (omega^2 M past the range of a double, f ~ 1e150 Hz and beyond) is
+// NaN or infinite: a numerical failure, never a result.
+void require_finite_response(const Eigen::MatrixXcd& response, double frequency_hz) {
+  if (!response.allFinite()) {
+    throw NumericalError("frequency response at " + detail::format_number(frequency_hz) + " Hz",
+                         "overflowed (is not finite)",
+                         "give frequencies of a physical size (below 1e100 Hz)");
+  }
+}
+
+}  // namespace
 
 std::vector<Eigen::MatrixXcd> frequency_response(const StateSpace& model,
                                                  const std::vector<double>& frequencies_hz) {
@@ -302,10 +314,12 @@ std::vector<Eigen::MatrixXcd> frequency_response(const StateSpace& model,
     if (diagonal) {
       const Eigen::VectorXcd inverse = (s - poles.array()).inverse().matrix();
       out.push_back(left * inverse.asDiagonal() * right + model.d.cast<Complex>());
+      require_finite_response(out.back(), f);
     } else {
       const Eigen::MatrixXcd shifted = s * Eigen::MatrixXcd::Identity(states, states) - a.cast<Complex>();
       out.push_back(c.cast<Complex>() * shifted.partialPivLu().solve(b.cast<Complex>()) +
                     model.d.cast<Complex>());
+      require_finite_response(out.back(), f);
     }
   }
   return out;
@@ -352,6 +366,7 @@ std::vector<Eigen::MatrixXcd> full_frequency_response(const Model& model, const 
       g.row(i) *= -(omega * omega);  // q'' = -omega^2 q
       g.row(i) += (outputs.casing.row(i) * inputs.casing).cast<Complex>();
     }
+    require_finite_response(g, f);
     out.push_back(std::move(g));
   }
   return out;
