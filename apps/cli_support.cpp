@@ -60,6 +60,20 @@ std::string mode_bound_reason(const cmfm::System& system) {
          std::to_string(kMaxModes) + " modes in seconds";
 }
 
+void check_at_least(const std::string& option, int value, int smallest, const std::string& fix) {
+  if (value < smallest) {
+    throw cmfm::InputError(option + " " + std::to_string(value),
+                           "must be at least " + std::to_string(smallest), fix);
+  }
+}
+
+void refuse_duplicates(const std::string& option, const std::string& list,
+                       const std::vector<std::string>& names) {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (std::find(names.begin() + static_cast<std::ptrdiff_t>(i) + 1, names.end(), names[i]) != names.end())
+      throw cmfm::InputError(option + " " + list, "names '" + names[i] + "' twice", "give each name once");
+}
+
 void check_at_most(const std::string& option, int value, int largest, const std::string& why) {
   if (value > largest) {
     throw cmfm::InputError(option + " " + std::to_string(value),
@@ -71,10 +85,8 @@ void check_at_most(const std::string& option, int value, int largest, const std:
 
 Reduced reduce_model(const cmfm::System& system, double pressure, const BasisArgs& args, int wanted,
                      Progress& progress) {
-  if (args.modes < 0 || args.correction.value_or(0) < 0) {
-    throw cmfm::InputError(args.modes_option + " / --correction", "must not be negative",
-                           "give a number of modes, or 0 for the default");
-  }
+  check_at_least(args.modes_option, args.modes, 0, "give a number of modes, or 0 for the default");
+  check_at_least("--correction", args.correction.value_or(0), 0, "give a number of modes, or 0 for none");
   const int largest = largest_mode_count(system);
   check_at_most(args.modes_option, args.modes, largest, mode_bound_reason(system));
   cmfm::ModalOptions options;
@@ -110,7 +122,7 @@ nlohmann::json matrix_json(const Eigen::MatrixXd& matrix) {
   return rows;
 }
 
-std::vector<double> parse_range(const std::string& option, const std::string& text) {
+std::vector<double> parse_range(const std::string& option, const std::string& text, int max_count) {
   const auto first = text.find(':'), second = first == std::string::npos ? first : text.find(':', first + 1);
   auto number = [&](const std::string& part, bool whole) {
     char* end = nullptr;
@@ -129,8 +141,9 @@ std::vector<double> parse_range(const std::string& option, const std::string& te
   const double start = number(text.substr(0, first), false),
                stop = number(text.substr(first + 1, second - first - 1), false);
   const double count = number(text.substr(second + 1), true);
-  if (count < 2 || count > 100000 || start == stop) {
-    throw cmfm::InputError(option + " " + text, "needs 2 to 100000 steps between two different values",
+  if (count < 2 || count > max_count || start == stop) {
+    throw cmfm::InputError(option + " " + text,
+                           "needs 2 to " + std::to_string(max_count) + " steps between two different values",
                            "write for example " + option + " 0:0.01:21");
   }
   std::vector<double> values(static_cast<std::size_t>(count));

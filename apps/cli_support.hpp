@@ -102,6 +102,22 @@ int largest_mode_count(const cmfm::System& system);
 /// Throws InputError naming `option VALUE` and the largest allowed value when value > largest;
 /// `why` says where the bound comes from.
 void check_at_most(const std::string& option, int value, int largest, const std::string& why);
+/// Throws InputError naming `option VALUE` when value < smallest (counts and 1-based indices).
+void check_at_least(const std::string& option, int value, int smallest, const std::string& fix);
+/// Runs `look_up`, the library's look-up of names the user gave with an option, and rethrows its
+/// InputError (which names the entity, "output 'zz'") as a command-line error naming the option
+/// and its value, `option_and_value`.
+template <class LookUp>
+auto named_by_option(const std::string& option_and_value, const LookUp& look_up) {
+  try {
+    return look_up();
+  } catch (const cmfm::InputError& error) {
+    throw cmfm::InputError(option_and_value, error.where() + " " + error.problem(), error.fix());
+  }
+}
+/// Throws InputError naming `option list` when a name of `names` (the items of list) repeats.
+void refuse_duplicates(const std::string& option, const std::string& list,
+                       const std::vector<std::string>& names);
 /// The bound of largest_mode_count, explained for check_at_most.
 std::string mode_bound_reason(const cmfm::System& system);
 
@@ -139,7 +155,16 @@ Reduced reduce_model(const cmfm::System& system, double pressure, const BasisArg
 /// A matrix as JSON rows [[a11, a12, ...], ...].
 nlohmann::json matrix_json(const Eigen::MatrixXd& matrix);
 
-/// "A:B:N": N values from A to B inclusive, evenly spaced. Throws InputError naming the option.
-std::vector<double> parse_range(const std::string& option, const std::string& text);
+/// The most steps of a sweep (--flow, --density): each step solves the projected quadratic
+/// eigenproblem; 1000 steps of the straight pipe take 2.3 s, 5000 take 9.4 s, so that 2000 steps of
+/// the window example finish within 20 s.
+constexpr int kMaxSweepSteps = 2000;
+/// The most frequencies of cmfm frf: each is a sparse complex solve with --method full (5000
+/// points of the window example take 7.2 s).
+constexpr int kMaxFrfPoints = 5000;
+
+/// "A:B:N": N values from A to B inclusive, evenly spaced, 2 <= N <= max_count. Throws InputError
+/// naming the option.
+std::vector<double> parse_range(const std::string& option, const std::string& text, int max_count);
 
 }  // namespace cli

@@ -14,12 +14,17 @@
 // such as out of memory), 3 an I/O failure (a full disk, a missing permission, a failed rename).
 #include <unistd.h>
 #include <CLI/CLI.hpp>
+
+#include <csignal>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <map>
 #include <string>
@@ -43,6 +48,81 @@ using cli::load_options;
 using cli::Progress;
 using cli::rigid_mass;
 const char* kAxes[6] = {"x", "y", "z", "Rx", "Ry", "Rz"};
+
+// CLI11 converts option values itself and reports a failure as "Could not convert: --mode = abc"
+// with no fix; these checks run before its conversion and throw the command-line error in the
+// form `error: --option VALUE: problem. fix` (caught around App::parse).
+
+/// A whole number in the range of int (counts, 1-based mode indices); the range checks of the
+/// commands follow (check_at_least, check_at_most).
+CLI::Option* whole_number(CLI::Option* option) {
+  const std::string name = option->get_name();
+  option->check(CLI::Validator(
+      [name](std::string& text) {
+        errno = 0;
+        char* end = nullptr;
+        const long long value = std::strtoll(text.c_str(), &end, 10);
+        if (text.empty() || *end != '\0')
+          throw cmfm::InputError(name + " " + text, "is not a whole number",
+                                 "give for example " + name + " 6");
+        if (errno == ERANGE || value > INT_MAX || value < INT_MIN)
+          throw cmfm::InputError(name + " " + text, "is far too large", "give for example " + name + " 6");
+        return std::string();
+      },
+      ""));
+  return option;
+}
+
+/// A finite number (mass flows): strtod's whole text, not nan, inf or a
+/// value beyond double (1e400), and not empty (CLI11 would leave the default in place).
+CLI::Option* finite_number(CLI::Option* option, const std::string& fix) {
+  const std::string name = option->get_name();
+  option->check(CLI::Validator(
+      [name, fix](std::string& text) {
+        char* end = nullptr;
+        const double value = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0' || !std::isfinite(value))
+          throw cmfm::InputError(name + " " + text, "is not a finite number", fix);
+        return std::string();
+      },
+      ""));
+  return option;
+}
+
+/// A file name that is not empty (an empty --csv would otherwise mean "no CSV" in silence).
+CLI::Option* non_empty(CLI::Option* option) {
+  const std::string name = option->get_name();
+  option->check(CLI::Validator(
+      [name](std::string& text) {
+        if (text.empty())
+          throw cmfm::InputError(name + " ''", "is an empty file name",
+                                 "give a file name, or - for standard output");
+        return std::string();
+      },
+      ""));
+  return option;
+}
+
+/// CLI11's remaining parse errors (an unknown option, an extra argument, a missing one) in the
+/// form of every other command-line error; exit 2 with a pointer to the command's --help.
+std::string failure_message(const CLI::App* app, const CLI::Error& error) {
+  const auto subcommands = app->get_subcommands();
+  const std::string help =
+      std::string("cmfm ") + (subcommands.empty() ? "" : subcommands.front()->get_name() + " ") + "--help";
+  std::string what = error.what();
+  const std::string required = " is required";
+  if (what.size() > required.size() &&
+      what.compare(what.size() - required.size(), required.size(), required) == 0)
+    return "error: " + what.substr(0, what.size() - required.size()) + ": is missing. give it (" + help +
+           " lists the options)\n";
+  for (const std::string prefix :
+       {"The following argument was not expected: ", "The following arguments were not expected: "}) {
+    if (what.rfind(prefix, 0) == 0)
+      return "error: " + what.substr(prefix.size()) +
+             ": not expected (an unknown option or an extra argument). " + help + " lists the options\n";
+  }
+  return "error: " + what + ". " + help + " lists the options\n";
+}
 
 int run_check(const Common& common) {
   Progress progress;
@@ -119,6 +199,7 @@ int run_check(const Common& common) {
 
 int run_modes(const Common& common, int count, std::optional<double> flow) {
   // The eigensolver's bound holds for every model: refused at once, before the model is loaded.
+  cli::check_at_least("--count", count, 1, "count modes from 1");
   cli::check_at_most(
       "--count", count, cli::kMaxModes,
       "the eigensolver handles at most " + std::to_string(cli::kMaxModes) + " modes in seconds");
@@ -235,8 +316,9 @@ int run_program(int argc, char** argv) {
   add_common(modes);
   int count = 10;
   std::optional<double> flow;
-  modes->add_option("--count", count, "number of modes")->check(CLI::PositiveNumber);
-  modes->add_option("--flow", flow, "mass flow [kg/s] (default: the model's operating point)");
+  whole_number(modes->add_option("--count", count, "number of modes (1 to 100)"));
+  finite_number(modes->add_option("--flow", flow, "mass flow [kg/s] (default: the model's operating point)"),
+                "give a mass flow in kg/s");
   CLI::App* export_command = app.add_subcommand("export", "write M, D, K, C1, N2, Np and the DOF map");
   add_common(export_command);
   std::string directory, format = "mtx";
@@ -247,11 +329,12 @@ int run_program(int argc, char** argv) {
   export_command->add_option("--format", format, "matrix format (mtx)");
 
   auto add_basis = [](CLI::App* command, cli::BasisArgs& basis) {
-    command->add_option("--basis", basis.modes,
-                        "undamped modes in the projection basis (default max(20, 2 x modes))");
-    command->add_option("--correction", basis.correction,
-                        "correction vectors K^-1 C1 v_i and K^-1 M K^-1 C1 v_i for the first N basis modes "
-                        "(default: the modes asked for + 1; 0: none)");
+    whole_number(command->add_option("--basis", basis.modes,
+                                     "undamped modes in the projection basis (default max(20, 2 x modes))"));
+    whole_number(command->add_option(
+        "--correction", basis.correction,
+        "correction vectors K^-1 C1 v_i and K^-1 M K^-1 C1 v_i for the first N basis modes "
+        "(default: the modes asked for + 1; 0: none)"));
     command->add_flag("--modal-damping", basis.modal_damping,
                       "add the model file's modal damping (Q or zeta) to every mode");
   };
@@ -259,12 +342,14 @@ int run_program(int argc, char** argv) {
       "coriolis", "Coriolis modes: the quadratic eigenproblem and the sensor phase difference");
   add_common(coriolis);
   cli::CoriolisArgs coriolis_args;
-  coriolis->add_option("--mode", coriolis_args.mode, "the actuation mode (1-based, by frequency)")
+  whole_number(
+      coriolis->add_option("--mode", coriolis_args.mode, "the actuation mode (1-based, by frequency)"))
       ->required();
   coriolis->add_option("--sensors", coriolis_args.sensors, "two sensors or outputs, e.g. s1,s2")->required();
-  coriolis->add_option("--flow", coriolis_args.flow,
-                       "mass flow [kg/s] (default: the model's operating point)");
-  coriolis->add_option("--count", coriolis_args.count, "complex modes listed (default 6)");
+  finite_number(coriolis->add_option("--flow", coriolis_args.flow,
+                                     "mass flow [kg/s] (default: the model's operating point)"),
+                "give a mass flow in kg/s");
+  whole_number(coriolis->add_option("--count", coriolis_args.count, "complex modes listed (default 6)"));
   coriolis->add_option("--method", coriolis_args.method,
                        "projection (fast), sparse (full problem) or both (the check)");
   coriolis->add_option(
@@ -275,24 +360,29 @@ int run_program(int argc, char** argv) {
       app.add_subcommand("sweep", "modes against mass flow or fluid density; divergence and flutter");
   add_common(sweep);
   cli::SweepArgs sweep_args;
-  sweep->add_option("--flow", sweep_args.flow_range, "mass flows START:STOP:COUNT [kg/s]");
-  sweep->add_option("--density", sweep_args.density_range, "fluid densities START:STOP:COUNT [kg/m^3]");
+  const std::string sweep_steps = " (COUNT: 2 to " + std::to_string(cli::kMaxSweepSteps) + ")";
+  sweep->add_option("--flow", sweep_args.flow_range, "mass flows START:STOP:COUNT [kg/s]" + sweep_steps);
+  sweep->add_option("--density", sweep_args.density_range,
+                    "fluid densities START:STOP:COUNT [kg/m^3]" + sweep_steps);
   sweep->add_option("--fluid", sweep_args.fluid, "the fluid whose density is swept (default: all)");
-  sweep->add_option("--count", sweep_args.count, "modes followed (default 6)");
-  sweep->add_option("--mode", sweep_args.mode,
-                    "with --sensors: follow this mode's phase difference and time lag");
+  whole_number(sweep->add_option("--count", sweep_args.count, "modes followed (default 6)"));
+  whole_number(sweep->add_option("--mode", sweep_args.mode,
+                                 "with --sensors: follow this mode's phase difference and time lag"));
   sweep->add_option("--sensors", sweep_args.sensors, "two sensors or outputs, e.g. s1,s2");
-  sweep->add_option("--csv", sweep_args.csv,
-                    "write every mode of every step as CSV (a Campbell diagram); - for standard output");
+  non_empty(
+      sweep->add_option("--csv", sweep_args.csv,
+                        "write every mode of every step as CSV (a Campbell diagram); - for standard output"));
   add_basis(sweep, sweep_args.basis);
 
   auto add_reduction = [](CLI::App* command, cli::ReductionArgs& reduction) {
-    command->add_option("--modes", reduction.modes, "undamped modes in the reduced model");
-    command->add_option("--correction", reduction.correction,
-                        "add static-correction vectors K^-1 C1 v_i for the first N modes");
+    whole_number(command->add_option("--modes", reduction.modes, "undamped modes in the reduced model"));
+    whole_number(command->add_option("--correction", reduction.correction,
+                                     "add static-correction vectors K^-1 C1 v_i for the first N modes"));
     command->add_option("--damping", reduction.damping,
                         "Q=VALUE, zeta=VALUE or rayleigh (default: the file's modal damping, else rayleigh)");
-    command->add_option("--flow", reduction.flow, "mass flow [kg/s] (default: the model's operating point)");
+    finite_number(command->add_option("--flow", reduction.flow,
+                                      "mass flow [kg/s] (default: the model's operating point)"),
+                  "give a mass flow in kg/s");
     command->add_option("--reference", reduction.reference,
                         "reference point x,y,z [m] of the casing accelerations");
   };
@@ -307,8 +397,8 @@ int run_program(int argc, char** argv) {
   statespace->add_option("--outputs", statespace_args.outputs, "sensors, outputs, modal")->required();
   statespace->add_flag("--static-correction", statespace_args.static_correction,
                        "add the residual flexibility so that the static gain is the full model's");
-  statespace->add_option("--coriolis-mode", statespace_args.coriolis_mode,
-                         "basis mode of the 'coriolis' input (1-based)");
+  whole_number(statespace->add_option("--coriolis-mode", statespace_args.coriolis_mode,
+                                      "basis mode of the 'coriolis' input (1-based)"));
   statespace
       ->add_option("-o,--output", statespace_args.file,
                    "the file to write: .mat (MATLAB v5) or .json; - for JSON on standard output")
@@ -321,26 +411,47 @@ int run_program(int argc, char** argv) {
   add_reduction(frf, frf_args.reduction);
   frf->add_option("--in", frf_args.input, "input: an actuator, an input or a0.x ... a0.Rz")->required();
   frf->add_option("--out", frf_args.output, "output: a sensor or an output")->required();
-  frf->add_option("--f", frf_args.frequencies, "frequencies START:STOP:COUNT [Hz]")->required();
+  frf->add_option(
+         "--f", frf_args.frequencies,
+         "frequencies START:STOP:COUNT [Hz] (COUNT: 2 to " + std::to_string(cli::kMaxFrfPoints) + ")")
+      ->required();
   frf->add_option("--method", frf_args.method, "reduced, full or both");
   frf->add_flag("--static-correction", frf_args.static_correction, "static correction of the reduced model");
-  frf->add_option("--csv", frf_args.csv, "write the response as CSV; - for standard output");
+  non_empty(frf->add_option("--csv", frf_args.csv, "write the response as CSV; - for standard output"));
   CLI::App* percussion =
       app.add_subcommand("percussion", "the reference point where a casing rotation stops exciting a mode");
   add_common(percussion);
   cli::PercussionArgs percussion_args;
   add_reduction(percussion, percussion_args.reduction);
-  percussion->add_option("--mode", percussion_args.mode,
-                         "the mode (1-based; default 1, the first Coriolis mode)");
+  whole_number(percussion->add_option("--mode", percussion_args.mode,
+                                      "the mode (1-based; default 1, the first Coriolis mode)"));
   percussion->add_option("--axis", percussion_args.axis, "the casing rotation axis: x, y or z");
   percussion->add_option("--direction", percussion_args.direction,
                          "the direction the reference point moves: x, y, z or dx,dy,dz");
 
+  app.failure_message(failure_message);
+  // An unknown command would otherwise be taken for an extra argument ("A subcommand is required").
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string commands;
+    bool known = false;
+    for (const CLI::App* command : app.get_subcommands({})) {
+      known = known || command->get_name() == argv[1];
+      commands += (commands.empty() ? "" : ", ") + command->get_name();
+    }
+    if (!known) {
+      std::fprintf(stderr, "error: %s: is not a command. use one of %s (cmfm --help describes them)\n",
+                   argv[1], commands.c_str());
+      return kExitBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
     const int status = app.exit(error);
     return status == 0 ? 0 : kExitBadInput;
+  } catch (const cmfm::InputError& error) {  // from whole_number and finite_number
+    cli::print_command_line_error(error);
+    return kExitBadInput;
   }
   try {
     const int status = *check        ? run_check(common)
@@ -400,6 +511,9 @@ int run_program(int argc, char** argv) {
 // Everything is caught here: an exception that is not cmfm's (out of memory, a library's) is a
 // message and exit status 1, never an abort.
 int main(int argc, char** argv) {
+  // A closed pipe (cmfm frf ... --csv - | head) is then a failed write, reported as an I/O error
+  // (exit 3), not a silent death by SIGPIPE.
+  std::signal(SIGPIPE, SIG_IGN);
   try {
     return run_program(argc, argv);
   } catch (...) {

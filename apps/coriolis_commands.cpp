@@ -58,6 +58,8 @@ SensorRows sensor_rows(const cmfm::ModelFile& file, const cmfm::System& system, 
   SensorRows out;
   out.names[0] = list.substr(0, comma);
   out.names[1] = list.substr(comma + 1);
+  // The same sensor twice has a phase difference of 0 by construction, not a measurement.
+  refuse_duplicates("--sensors", list, {out.names[0], out.names[1]});
   // The phase difference is between two physical sensors: an output such as y_act = (s1 - s2)/2
   // is already a combination of both, and two of them give -pi/2 or a meaningless number.
   std::string sensor_list;
@@ -82,7 +84,8 @@ SensorRows sensor_rows(const cmfm::ModelFile& file, const cmfm::System& system, 
                            "name two sensors, for example --sensors s1,s2");
   }
   for (int k = 0; k < 2; ++k)
-    out.rows[k] = transducers.output_free.row(transducers.output(out.names[k]));
+    out.rows[k] = transducers.output_free.row(
+        named_by_option("--sensors " + list, [&] { return transducers.output(out.names[k]); }));
   return out;
 }
 
@@ -264,8 +267,8 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
   if (args.method != "projection" && args.method != "sparse" && args.method != "both") {
     throw cmfm::InputError("--method " + args.method, "is not a method", "use projection, sparse or both");
   }
-  if (args.mode < 1 || args.count.value_or(1) < 1)
-    throw cmfm::InputError("--mode / --count", "must be at least 1", "count modes from 1");
+  check_at_least("--mode", args.mode, 1, "count modes from 1");
+  check_at_least("--count", args.count.value_or(1), 1, "count modes from 1");
   if (!args.reduced_directory.empty())
     cmfm::check_output_directory(args.reduced_directory, "--reduced " + args.reduced_directory);
   Progress progress;
@@ -462,8 +465,7 @@ int run_sweep(const Common& common, const SweepArgs& args) {
     throw cmfm::InputError("--flow / --density", "sweep needs exactly one of --flow and --density",
                            "write --flow 0:0.01:21 or --density 1.2:998:5");
   }
-  if (args.count.value_or(1) < 1)
-    throw cmfm::InputError("--count", "must be at least 1", "count modes from 1");
+  check_at_least("--count", args.count.value_or(1), 1, "count modes from 1");
   if ((args.mode > 0) != !args.sensors.empty()) {
     throw cmfm::InputError("--mode / --sensors", "go together",
                            "give both to follow a phase difference through the sweep");
@@ -471,8 +473,12 @@ int run_sweep(const Common& common, const SweepArgs& args) {
   if (!args.csv.empty())
     check_output("--csv", args.csv, common.json);
   const bool by_flow = !args.flow_range.empty();
-  const std::vector<double> values =
-      by_flow ? parse_range("--flow", args.flow_range) : parse_range("--density", args.density_range);
+  const std::vector<double> values = by_flow ? parse_range("--flow", args.flow_range, kMaxSweepSteps)
+                                             : parse_range("--density", args.density_range, kMaxSweepSteps);
+  for (const double density : values)
+    if (!by_flow && density <= 0)
+      throw cmfm::InputError("--density " + args.density_range, "has a density of " + std::to_string(density),
+                             "give densities above 0 kg/m^3");
   Progress progress;
   auto [file, system] = load_and_assemble(common, progress);
   const int largest = largest_mode_count(system);

@@ -101,8 +101,7 @@ Setup setup(const Common& common, const ReductionArgs& args, Progress& progress)
   out.options.modal_damping_ratio = damping_ratio(out.file, args.damping, out.damping);
   if (!args.reference.empty())
     out.options.reference_point = parse_point("--reference", args.reference);
-  if (args.modes < 1)
-    throw cmfm::InputError("--modes", "must be at least 1", "give the number of modes to keep");
+  check_at_least("--modes", args.modes, 1, "give the number of modes to keep");
   BasisArgs basis;
   basis.modes = args.modes;
   basis.correction = args.correction;
@@ -116,6 +115,19 @@ Setup setup(const Common& common, const ReductionArgs& args, Progress& progress)
 std::string basis_description(const Setup& s) {
   return std::to_string(s.reduced.modes.count()) + " undamped modes + " +
          std::to_string(s.reduced.correction_vectors) + " correction vectors, damping " + s.damping;
+}
+
+// The names given with --inputs / --in and --outputs / --out, looked up in the model so that an
+// unknown one is a command-line error naming the option (the library's look-up names "input 'zz'").
+// a0, a0.x ... a0.Rz, coriolis and modal are the state space's own inputs and output.
+void check_names(const Setup& s, const std::string& inputs_option, const std::string& outputs_option) {
+  const cmfm::TransducerMatrices transducers = cmfm::transducer_matrices(s.file.model, s.system);
+  for (const std::string& name : s.options.inputs)
+    if (name != "coriolis" && name != "a0" && name.rfind("a0.", 0) != 0)
+      named_by_option(inputs_option, [&] { return transducers.input(name); });
+  for (const std::string& name : s.options.outputs)
+    if (name != "modal")
+      named_by_option(outputs_option, [&] { return transducers.output(name); });
 }
 
 bool ends_with(const std::string& text, const std::string& suffix) {
@@ -138,6 +150,9 @@ int run_statespace(const Common& common, const StateSpaceArgs& args) {
   Setup s = setup(common, args.reduction, progress);
   s.options.inputs = split("--inputs", args.inputs);
   s.options.outputs = split("--outputs", args.outputs);
+  refuse_duplicates("--inputs", args.inputs, s.options.inputs);
+  refuse_duplicates("--outputs", args.outputs, s.options.outputs);
+  check_names(s, "--inputs " + args.inputs, "--outputs " + args.outputs);
   s.options.static_correction = args.static_correction;
   s.options.coriolis_mode = args.coriolis_mode - 1;
   progress.stage("building the state space");
@@ -228,7 +243,7 @@ int run_frf(const Common& common, const FrfArgs& args) {
   }
   if (!args.csv.empty())
     check_output("--csv", args.csv, common.json);
-  const std::vector<double> frequencies = parse_range("--f", args.frequencies);
+  const std::vector<double> frequencies = parse_range("--f", args.frequencies, kMaxFrfPoints);
   for (const double f : frequencies)
     if (f < 0)
       throw cmfm::InputError("--f " + args.frequencies, "has a negative frequency",
@@ -237,6 +252,7 @@ int run_frf(const Common& common, const FrfArgs& args) {
   Setup s = setup(common, args.reduction, progress);
   s.options.inputs = {args.input};
   s.options.outputs = {args.output};
+  check_names(s, "--in " + args.input, "--out " + args.output);
   s.options.static_correction = args.static_correction;
   std::vector<Eigen::MatrixXcd> reduced, full;
   // The reduced response's own A, or for the full one (assembled damping only) the projected

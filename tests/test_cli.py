@@ -701,9 +701,10 @@ def test_sweep_over_density_follows_the_time_lag(cmfm):
     (["coriolis", WINDOW, "--mode", "3", "--sensors", "s1"], "two output names"),
     (["coriolis", WINDOW, "--mode", "3", "--sensors", "s1,s3"], "did you mean 's1'"),
     (["coriolis", WINDOW, "--mode", "3", "--sensors", "s1,s2", "--method", "fast"], "use projection, sparse or both"),
-    (["coriolis", WINDOW, "--mode", "0", "--sensors", "s1,s2"], "must be at least 1"),
+    (["coriolis", WINDOW, "--mode", "0", "--sensors", "s1,s2"], "error: --mode 0: must be at least 1"),
     (["coriolis", WINDOW, "--mode", "2", "--sensors", "s1,s2"], "a sensor does not see this mode"),
-    (["coriolis", EXAMPLE, "--mode", "1", "--sensors", "middle_y,middle_y", "--modal-damping"], "has no damping"),
+    # The straight pipe has one sensor (a pair of it is refused), so the sweep asks for the damping.
+    (["sweep", EXAMPLE, "--flow", "0:1:3", "--modal-damping"], "has no damping"),
     (["sweep", EXAMPLE, "--flow", "0:1"], "START:STOP:COUNT"),
     (["sweep", EXAMPLE, "--flow", "0:1:2.5"], "whole number"),
     (["sweep", EXAMPLE, "--flow", "0:1:5", "--density", "1:2:3"], "exactly one of --flow and --density"),
@@ -711,8 +712,8 @@ def test_sweep_over_density_follows_the_time_lag(cmfm):
     (["sweep", EXAMPLE, "--density", "1:2:3", "--fluid", "oil"], "is not a fluid of the model"),
     (["sweep", EXAMPLE, "--density", "-1:2:3"], "density"),
     (["sweep", EXAMPLE, "--flow", "0:1:3", "--mode", "1"], "go together"),
-    (["sweep", EXAMPLE, "--flow", "0:1:3", "--count", "0"], "must be at least 1"),
-    (["coriolis", WINDOW, "--mode", "3", "--sensors", "s1,s2", "--basis", "-1"], "must not be negative"),
+    (["sweep", EXAMPLE, "--flow", "0:1:3", "--count", "0"], "error: --count 0: must be at least 1"),
+    (["coriolis", WINDOW, "--mode", "3", "--sensors", "s1,s2", "--basis", "-1"], "error: --basis -1: must be at least 0"),
 ])
 def test_coriolis_and_sweep_bad_arguments(cmfm, args, expected):
     status, out, err = run(cmfm, *args)

@@ -316,8 +316,9 @@ def test_an_earlier_set_is_replaced_whole(cmfm, cmfm_control, tmp_path):
     target = tmp_path / "out"
     status, _, err = run(cmfm, *export_args("1.0", target))
     assert status == 0, err
-    status, _, err = run(cmfm, "coriolis", EXAMPLE, "--mode", "1", "--sensors", "middle_y,middle_y",
-                         "--reduced", target)
+    # The window example: the phase difference needs two different sensors (a pair of one is refused).
+    status, _, err = run(cmfm, "coriolis", ROOT / "examples" / "window_cmfm.yaml", "--mode", "1", "--sensors",
+                         "s1,s2", "--reduced", target)
     assert status == 0, err
     names = sorted(os.listdir(target))
     assert names == sorted(["K_red.mtx", "D_red.mtx", "C_red.mtx", "N2_red.mtx", "Np_red.mtx", "V.mtx", "F_dis.mtx",

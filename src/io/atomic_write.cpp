@@ -276,11 +276,22 @@ void check_output_file(const std::string& path, const std::string& where) {
 void check_output_directory(const std::string& directory, const std::string& where) {
   if (directory.empty())
     throw InputError(where, "is an empty directory name", "give the directory to write");
+  // "-" is standard output for the file options; a set of files cannot go there.
+  if (directory == "-")
+    throw InputError(where, "is standard output, which cannot hold a set of files", "give a directory name");
   struct stat status {};
   if (::stat(directory.c_str(), &status) != 0) {
-    if (errno == ENOENT)
+    const int stat_error = errno;
+    struct stat link {};
+    // A dangling symbolic link cannot be replaced by the new set (found only after the whole
+    // computation otherwise).
+    if (stat_error == ENOENT && ::lstat(directory.c_str(), &link) == 0 && S_ISLNK(link.st_mode)) {
+      throw InputError(where, "is a symbolic link to a missing target",
+                       "give a new directory name, or create the link's target directory");
+    }
+    if (stat_error == ENOENT)
       return;  // created when the set is written
-    detail::throw_path_error(where, "could not be created", errno);
+    detail::throw_path_error(where, "could not be created", stat_error);
   }
   if (!S_ISDIR(status.st_mode)) {
     throw InputError(

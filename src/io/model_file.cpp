@@ -328,7 +328,15 @@ void Loader::read_document(const std::string& source, const std::string& file,
     auto include_one = [&](const Located& item) {
       const std::string relative = text(item, "an include");
       const std::string path = (base / relative).string();
-      const std::string canonical = std::filesystem::weakly_canonical(path).string();
+      std::string canonical;
+      try {
+        canonical = std::filesystem::weakly_canonical(path).string();
+      } catch (const std::filesystem::filesystem_error& error) {
+        // A name too long for the system (ENAMETOOLONG) or a path that cannot be followed: bad
+        // input at the include, not an internal error.
+        fail(item, "the include '" + relative + "' cannot be resolved: " + error.code().message(),
+             "give the path of an existing model file");
+      }
       if (std::find(stack.begin(), stack.end(), canonical) != stack.end()) {
         fail(item, "including '" + relative + "' makes a loop of includes",
              "remove the include that leads back to this file");
