@@ -155,12 +155,14 @@ Reduced reduce_model(const cmfm::System& system, double pressure, const BasisArg
 /// A matrix as JSON rows [[a11, a12, ...], ...].
 nlohmann::json matrix_json(const Eigen::MatrixXd& matrix);
 
-/// The most steps of a sweep (--flow, --density): each step solves the projected quadratic
-/// eigenproblem; 1000 steps of the straight pipe take 2.3 s, 5000 take 9.4 s, so that 2000 steps of
-/// the window example finish within 20 s.
-constexpr int kMaxSweepSteps = 2000;
+/// The most steps of a flow sweep (--flow): each step solves the projected quadratic eigenproblem;
+/// 2000 steps of the window example take 6.5 s (with --mode and --sensors 6.3 s), within 20 s.
+constexpr int kMaxFlowSteps = 2000;
+/// The most steps of a density sweep (--density): each step re-assembles the model and solves for
+/// its undamped modes; 2000 steps of the window example take 61 s, so 500 take about 15 s.
+constexpr int kMaxDensitySteps = 500;
 /// The most frequencies of cmfm frf: each is a sparse complex solve with --method full (5000
-/// points of the window example take 7.2 s).
+/// points of the window example take 7.6 s).
 constexpr int kMaxFrfPoints = 5000;
 
 /// "A:B:N": N values from A to B inclusive, evenly spaced, 2 <= N <= max_count. Throws InputError

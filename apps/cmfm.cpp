@@ -360,10 +360,12 @@ int run_program(int argc, char** argv) {
       app.add_subcommand("sweep", "modes against mass flow or fluid density; divergence and flutter");
   add_common(sweep);
   cli::SweepArgs sweep_args;
-  const std::string sweep_steps = " (COUNT: 2 to " + std::to_string(cli::kMaxSweepSteps) + ")";
-  sweep->add_option("--flow", sweep_args.flow_range, "mass flows START:STOP:COUNT [kg/s]" + sweep_steps);
+  sweep->add_option(
+      "--flow", sweep_args.flow_range,
+      "mass flows START:STOP:COUNT [kg/s] (COUNT: 2 to " + std::to_string(cli::kMaxFlowSteps) + ")");
   sweep->add_option("--density", sweep_args.density_range,
-                    "fluid densities START:STOP:COUNT [kg/m^3]" + sweep_steps);
+                    "fluid densities START:STOP:COUNT [kg/m^3] (COUNT: 2 to " +
+                        std::to_string(cli::kMaxDensitySteps) + ")");
   sweep->add_option("--fluid", sweep_args.fluid, "the fluid whose density is swept (default: all)");
   whole_number(sweep->add_option("--count", sweep_args.count, "modes followed (default 6)"));
   whole_number(sweep->add_option("--mode", sweep_args.mode,

@@ -473,8 +473,8 @@ int run_sweep(const Common& common, const SweepArgs& args) {
   if (!args.csv.empty())
     check_output("--csv", args.csv, common.json);
   const bool by_flow = !args.flow_range.empty();
-  const std::vector<double> values = by_flow ? parse_range("--flow", args.flow_range, kMaxSweepSteps)
-                                             : parse_range("--density", args.density_range, kMaxSweepSteps);
+  const std::vector<double> values = by_flow ? parse_range("--flow", args.flow_range, kMaxFlowSteps)
+                                             : parse_range("--density", args.density_range, kMaxDensitySteps);
   for (const double density : values)
     if (!by_flow && density <= 0)
       throw cmfm::InputError("--density " + args.density_range, "has a density of " + std::to_string(density),

@@ -94,7 +94,7 @@ def test_help_still_works(cmfm):
     status, out, _ = run(cmfm, "--help")
     assert status == 0 and "modes" in out
     status, out, _ = run(cmfm, "sweep", "--help")
-    assert status == 0 and "2 to 2000" in out
+    assert status == 0 and "2 to 2000" in out and "2 to 500" in out
 
 
 # F11: command-line values named by their option, not placed at MODEL:1:1.
@@ -216,7 +216,7 @@ def test_an_include_path_too_long_is_placed_at_the_include(cmfm, tmp_path, inclu
 # F4: the sweep and frf bounds, refused at once.
 @pytest.mark.parametrize("args,named,limit", [
     (["sweep", PIPE, "--flow", "0:14:100000"], "--flow 0:14:100000", "2000"),
-    (["sweep", PIPE, "--density", "1:1000:2001"], "--density 1:1000:2001", "2000"),
+    (["sweep", PIPE, "--density", "1:1000:501"], "--density 1:1000:501", "500"),
     (["frf", WINDOW, "--in", "M_act", "--out", "y_act", "--f", "1:100:100000"], "--f 1:100:100000", "5000"),
 ])
 def test_sweep_and_frf_lengths_are_bounded(cmfm, args, named, limit):
