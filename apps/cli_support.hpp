@@ -159,7 +159,7 @@ nlohmann::json matrix_json(const Eigen::MatrixXd& matrix);
 /// 2000 steps of the window example take 6.5 s (with --mode and --sensors 6.3 s), within 20 s.
 constexpr int kMaxFlowSteps = 2000;
 /// The most steps of a density sweep (--density): each step re-assembles the model and solves for
-/// its undamped modes; 2000 steps of the window example take 61 s, so 500 take about 15 s.
+/// its undamped modes; 2000 steps of the window example take 61 s, 500 take 10.8 s.
 constexpr int kMaxDensitySteps = 500;
 /// The most frequencies of cmfm frf: each is a sparse complex solve with --method full (5000
 /// points of the window example take 7.6 s).
