@@ -1,4 +1,6 @@
 """Helpers shared by the pytest suites of the two programs (imported by tests/test_*.py)."""
+import functools
+import pathlib
 import re
 import subprocess
 
@@ -20,3 +22,10 @@ def header(path):
                 break
             meta.setdefault(match.group(1), []).append(match.group(2).strip())
     return meta
+
+
+@functools.lru_cache(maxsize=None)
+def sanitized(program):
+    """Whether the program is built with AddressSanitizer, which reserves terabytes of address space
+    (an address-space limit makes it abort) and runs several times slower."""
+    return b"__asan_init" in pathlib.Path(program).read_bytes()

@@ -417,7 +417,7 @@ EXPECTED = {
     "wrong_version.yaml": "format version 2",
     "no_actuation_frequency.yaml": "no actuation frequency",
     "thesis_value_unknown_strategy.yaml": "there is no strategy 'pasive'",
-    "too_many_points_per_decade.yaml": "between 10 and 1e5",
+    "too_many_points_per_decade.yaml": "must be a whole number from 10 to 100000",
     "fxlms_run_too_long.yaml": "more than 1e7 samples",
     "state_space_not_a_file.yaml": "not a regular file",
     "inputs_json_number_overflow.yaml": "inputs_json_number_overflow.json:1:25: JSON error",

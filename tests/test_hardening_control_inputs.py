@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import scipy.io
+import scipy.sparse
 
 BAD = Path(__file__).resolve().parent / "bad_evaluations"
 TWO_PI = 2 * math.pi
@@ -274,7 +275,6 @@ def test_a_discrete_time_mat_plant_from_python_control_is_refused(cmfm_control, 
     assert "d2c" in result.stderr
     # A sample time stored as a kind the reader skips (a cell, a struct, sparse, complex) is refused
     # too, never read as a continuous plant.
-    import scipy.sparse
     for other in (np.array([1e-4], dtype=object), {"v": 1e-4}, scipy.sparse.csc_matrix([[1e-4]]), 1e-4j):
         scipy.io.savemat(tmp_path / "plant.mat", {**variables, "dt": other})
         result = run(cmfm_control, evaluation(tmp_path, "plant.mat"), expect=2)

@@ -15,6 +15,8 @@ import subprocess
 
 import pytest
 
+from cli_support import sanitized
+
 MEMORY_BOUND = 3 << 30  # bytes
 TIME_BOUND = 20  # seconds
 ERROR_LINE = re.compile(r"^(?P<file>[^\n]*\.yaml):(?P<line>\d+):(?P<column>\d+): error: ", re.M)
@@ -40,9 +42,12 @@ def limit_memory():
 
 
 def run_bounded(cmfm, *args, cwd=None):
-    """Runs cmfm within the issue's bounds; returns (status, stdout, stderr) as text."""
-    process = subprocess.run([cmfm, *map(str, args)], cwd=cwd, capture_output=True, timeout=TIME_BOUND,
-                             preexec_fn=limit_memory)
+    """Runs cmfm within the issue's bounds; returns (status, stdout, stderr) as text. Under
+    AddressSanitizer (the CI's second run) the memory bound cannot be set and the time bound is
+    tripled: the bounds are the Release build's, which the first run checks."""
+    asan = sanitized(cmfm)
+    process = subprocess.run([cmfm, *map(str, args)], cwd=cwd, capture_output=True,
+                             timeout=TIME_BOUND * (3 if asan else 1), preexec_fn=None if asan else limit_memory)
     return process.returncode, process.stdout.decode("utf-8", "replace"), process.stderr.decode("utf-8", "replace")
 
 

@@ -20,6 +20,8 @@ import sys
 
 import pytest
 
+from cli_support import sanitized
+
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
 EXAMPLE = ROOT / "examples" / "straight_pipe.yaml"
@@ -441,11 +443,6 @@ def test_a_plot_that_cannot_start_or_fails_keeps_the_old_folder(cmfm_control, tm
 
 
 # ---- the catch handlers at main ----------------------------------------------------------------
-
-def sanitized(program):
-    """Whether the program is built with AddressSanitizer (which an address-space limit breaks)."""
-    return b"__asan_init" in pathlib.Path(program).read_bytes()
-
 
 def test_out_of_memory_is_a_message_and_exit_1_not_an_abort(cmfm, tmp_path):
     """A tube of 50000 elements under a 200 MB address-space limit: std::bad_alloc in the assembly."""

@@ -70,7 +70,7 @@ class EvaluationLoader : private detail::YamlReader {
                 "transmissibility", "region_of_interest_hz", "frequency_range_hz", "points_per_decade",
                 "error", "noise", "singular_value", "thesis"},
                {"cmfm_control", "plants", "strategies", "transmissibility", "region_of_interest_hz"});
-    const int version = whole_number(child(doc, "cmfm_control"), "cmfm_control", 1000);
+    const int version = whole_number(child(doc, "cmfm_control"), "cmfm_control", 1, 1000);
     if (version != kFormatVersion)
       fail(child(doc, "cmfm_control"), "format version " + std::to_string(version) + " is not supported",
            "write 'cmfm_control: 1'");
@@ -106,10 +106,7 @@ class EvaluationLoader : private detail::YamlReader {
       spec.max_frequency_hz = range.second;
     }
     if (has(doc, "points_per_decade")) {
-      spec.points_per_decade = whole_number(child(doc, "points_per_decade"), "points_per_decade", 100000);
-      if (spec.points_per_decade < 10)
-        fail(child(doc, "points_per_decade"), "points_per_decade must be between 10 and 1e5",
-             "give 100 ... 1000 (the resonances are refined on top of it)");
+      spec.points_per_decade = whole_number(child(doc, "points_per_decade"), "points_per_decade", 10, 100000);
       // The grid's size bounds the work (a frequency response per point and strategy): 1e5 base
       // points evaluate within seconds on the 600-state plants, 1.2e6 (12 decades at 1e5) took a
       // minute.
@@ -714,7 +711,7 @@ class EvaluationLoader : private detail::YamlReader {
       run.band_low_hz = band.first;
       run.band_high_hz = band.second;
       if (has(p, "band_order"))
-        run.band_order = whole_number(child(p, "band_order"), "band_order", 1000);
+        run.band_order = whole_number(child(p, "band_order"), "band_order", 1, 1000);
       run.duration_s = positive(child(p, "duration_s"), "duration_s");
       // The simulation keeps its histories (about 55 bytes per sample) and runs at a few hundred ns
       // per sample: 1e7 samples (1000 s at 10 kHz, ten times the thesis' settling) stay within a
@@ -792,7 +789,7 @@ class EvaluationLoader : private detail::YamlReader {
     check_keys(demodulation, "demodulation", {"cutoff_hz", "bessel_order"}, {"cutoff_hz"});
     const double cutoff = positive(child(demodulation, "cutoff_hz"), "cutoff_hz");
     const int order = has(demodulation, "bessel_order")
-                          ? whole_number(child(demodulation, "bessel_order"), "bessel_order", 1000)
+                          ? whole_number(child(demodulation, "bessel_order"), "bessel_order", 1, 1000)
                           : 4;
     // One low-pass for all; the filter object checks the order and the cut-off against each f_act.
     std::map<double, control::DemodulationFilter> filters;

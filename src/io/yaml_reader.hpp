@@ -315,14 +315,14 @@ class YamlReader {
     return v;
   }
 
-  // A whole number from 1 to `largest`: a count or an order. Checked before the conversion to int
-  // (2.5 would be cut to 2 silently, and 1e300 does not fit an int).
-  int whole_number(const Located& value, const std::string& what, int largest) const {
+  // A whole number from `smallest` to `largest`: a count or an order. Checked before the
+  // conversion to int (2.5 would be cut to 2 silently, and 1e300 does not fit an int).
+  int whole_number(const Located& value, const std::string& what, int smallest, int largest) const {
     const double v = number(value, what);
-    if (!(v >= 1 && v <= largest && v == std::floor(v))) {
+    if (!(v >= smallest && v <= largest && v == std::floor(v))) {
       fail(value,
-           what + " is '" + value.node.Scalar() + "' but must be a whole number from 1 to " +
-               std::to_string(largest),
+           what + " is '" + value.node.Scalar() + "' but must be a whole number from " +
+               std::to_string(smallest) + " to " + std::to_string(largest),
            "give a whole number");
     }
     return static_cast<int>(v);

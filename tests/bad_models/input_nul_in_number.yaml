@@ -1,5 +1,5 @@
 # expect: contains a NUL character (\0) after '1.0'
-# expect-line: 6
+# expect-line: 7
 # expect-column: 6
 # A NUL inside a number: muparser would stop at it and read "1.0\0+5" as 1.
 cmfm_model: 1
