@@ -15,7 +15,6 @@
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 
-#include <csignal>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -510,15 +509,8 @@ int run_program(int argc, char** argv) {
 
 }  // namespace
 
-// Everything is caught here: an exception that is not cmfm's (out of memory, a library's) is a
-// message and exit status 1, never an abort.
+// Everything is caught (cli::run_main): an exception that is not cmfm's is a message and exit
+// status 1, never an abort.
 int main(int argc, char** argv) {
-  // A closed pipe (cmfm frf ... --csv - | head) is then a failed write, reported as an I/O error
-  // (exit 3), not a silent death by SIGPIPE.
-  std::signal(SIGPIPE, SIG_IGN);
-  try {
-    return run_program(argc, argv);
-  } catch (...) {
-    return cli::report_unexpected_exception("cmfm");
-  }
+  return cli::run_main("cmfm", run_program, argc, argv);
 }

@@ -20,7 +20,6 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -486,15 +485,8 @@ int run_program(int argc, char** argv) {
 
 }  // namespace
 
-// Everything is caught here: an exception that is not cmfm's (out of memory, a JSON or YAML
-// library's) is a message and exit status 1, never an abort.
+// Everything is caught (cli::run_main): an exception that is not cmfm's is a message and exit
+// status 1, never an abort.
 int main(int argc, char** argv) {
-  // A closed pipe is then a failed write, reported as an I/O error (exit 3), not a silent death by
-  // SIGPIPE.
-  std::signal(SIGPIPE, SIG_IGN);
-  try {
-    return run_program(argc, argv);
-  } catch (...) {
-    return cli::report_unexpected_exception("cmfm-control");
-  }
+  return cli::run_main("cmfm-control", run_program, argc, argv);
 }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -107,6 +108,18 @@ inline int report_unexpected_exception(const char* program) noexcept {
                  program);
   }
   return 1;
+}
+
+/// The body of both programs' main: `run(argc, argv)` with everything caught (above), and SIGPIPE
+/// ignored, so that a closed pipe (cmfm frf ... --csv - | head) is a failed write, reported as an
+/// I/O error (exit 3), not a silent death by the signal.
+inline int run_main(const char* program, int (*run)(int, char**), int argc, char** argv) {
+  std::signal(SIGPIPE, SIG_IGN);
+  try {
+    return run(argc, argv);
+  } catch (...) {
+    return report_unexpected_exception(program);
+  }
 }
 
 }  // namespace cli
