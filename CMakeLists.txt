@@ -53,6 +53,7 @@ add_library(cmfm_control
   src/error.cpp
   src/input_file.cpp
   src/control/lti.cpp
+  src/control/frequency_response.cpp
   src/control/blocks.cpp
   src/control/fxlms.cpp
   src/control/spectra.cpp

@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
+#include <memory>
 
 #include "../format.hpp"
 #include "cmfm/control/blocks.hpp"
+#include "cmfm/control/frequency_response.hpp"
 #include "cmfm/error.hpp"
 
 namespace cmfm::control {
@@ -14,9 +17,14 @@ namespace {
 
 using Complex = std::complex<double>;
 
-// A strategy with its loops closed: the continuous system and the discrete feed-forward paths.
+// The evaluation's grid is refined at every resonance: many frequencies.
+constexpr std::size_t kManyFrequencies = std::numeric_limits<std::size_t>::max();
+
+// A strategy with its loops closed: the continuous system (decomposed once for its poles and all
+// its frequency responses) and the discrete feed-forward paths.
 struct ClosedStrategy {
   NamedSystem system;
+  std::shared_ptr<const FrequencyResponse> response;
   std::vector<FeedforwardSpec> discrete;  // with final weights
   StrategyResult result;
 };
@@ -30,24 +38,41 @@ std::vector<Complex> basis_response(const std::vector<TransferFunction>& basis,
       frequencies_hz);
 }
 
-Eigen::VectorXcd channel_response(const NamedSystem& system, const std::string& input,
-                                  const std::string& output, const std::vector<double>& frequencies_hz) {
-  const auto response = frequency_response(channel(system, input, output), frequencies_hz);
-  Eigen::VectorXcd values(static_cast<Eigen::Index>(frequencies_hz.size()));
-  for (std::size_t k = 0; k < frequencies_hz.size(); ++k)
-    values(static_cast<Eigen::Index>(k)) = response[k](0, 0);
+// Where every value of a response is computed to its full precision (FrequencyResponse::channel):
+// the region of interest and the actuation frequency, whose ratios to a reference are reported.
+struct PreciseBand {
+  double from_hz = 0.0, to_hz = std::numeric_limits<double>::infinity();
+};
+
+Eigen::VectorXcd channel_response(const ClosedStrategy& strategy, const std::string& input,
+                                  const std::string& output, const std::vector<double>& frequencies_hz,
+                                  const PreciseBand& precise) {
+  const Eigen::Index input_index = strategy.system.input(input),
+                     output_index = strategy.system.output(output);
+  const Eigen::VectorXcd values =
+      strategy.response->channel(frequencies_hz, output_index, input_index, precise.from_hz, precise.to_hz);
+  for (std::size_t k = 0; k < frequencies_hz.size(); ++k) {
+    if (!std::isfinite(values(static_cast<Eigen::Index>(k)).real()) ||
+        !std::isfinite(values(static_cast<Eigen::Index>(k)).imag())) {
+      throw InputError(
+          "frequency response",
+          "the frequency " + detail::format_number(frequencies_hz[k]) + " Hz is on a pole of the model",
+          "leave that frequency out (the response is infinite there)");
+    }
+  }
   return values;
 }
 
 // The transmissibility input -> output including the discrete feed-forward paths.
 Eigen::VectorXcd transmissibility(const ClosedStrategy& strategy, const std::string& input,
-                                  const std::string& output, const std::vector<double>& frequencies_hz) {
-  Eigen::VectorXcd values = channel_response(strategy.system, input, output, frequencies_hz);
+                                  const std::string& output, const std::vector<double>& frequencies_hz,
+                                  const PreciseBand& precise = {}) {
+  Eigen::VectorXcd values = channel_response(strategy, input, output, frequencies_hz, precise);
   for (const auto& path : strategy.discrete) {
     if (path.reference != input && path.noise != input)
       continue;
     const Eigen::VectorXcd actuator =
-        channel_response(strategy.system, path.actuated, output, frequencies_hz);
+        channel_response(strategy, path.actuated, output, frequencies_hz, precise);
     const auto controller = basis_response(path.basis, path.weights, frequencies_hz);
     for (Eigen::Index k = 0; k < values.size(); ++k)
       values(k) += actuator(k) * controller[static_cast<std::size_t>(k)];
@@ -160,6 +185,7 @@ EvaluationResult evaluate(const EvaluationSpec& spec) {
       if (strategy.mount)
         system = add_compliant_sensor_mount(system, *strategy.mount, strategy.mount_casing_input,
                                             strategy.mount_sensor_output);
+      std::shared_ptr<const FrequencyResponse> response;
       for (std::size_t l = 0; l < strategy.loops.size(); ++l) {
         const FeedbackLoopSpec& loop = strategy.loops[l];
         in_strategy(s, StrategyPart::feedback, l, where + ", loop " + loop.label, [&] {
@@ -169,13 +195,17 @@ EvaluationResult evaluate(const EvaluationSpec& spec) {
           report.label = loop.label;
           report.margins = margins_of(loop_transfer(system, loop.controller, measured, loop.actuated));
           system = close_loop(system, loop.controller, measured, loop.actuated);
-          report.stability = stability_of(system.model);
+          // The decomposition of the closed loop, kept for the strategy's responses when nothing
+          // follows that changes the system.
+          response = std::make_shared<const FrequencyResponse>(system.model, kManyFrequencies);
+          report.stability = stability_of(system.model, response->poles());
           state.result.loops.push_back(report);
         });
       }
       for (std::size_t f = 0; f < strategy.feedforward.size(); ++f) {
         const FeedforwardSpec& path = strategy.feedforward[f];
         in_strategy(s, StrategyPart::feedforward, f, where + ", feed-forward " + path.label, [&] {
+          response.reset();
           if (path.continuous) {
             system = add_feedforward(system, *path.continuous, path.reference, path.actuated, path.noise);
             state.result.feedforward_weights.push_back({});
@@ -198,8 +228,10 @@ EvaluationResult evaluate(const EvaluationSpec& spec) {
         });
       }
       state.system = system;
-      state.result.stability = stability_of(system.model);
-      const Eigen::VectorXcd p = poles(system.model);
+      state.response =
+          response ? response : std::make_shared<const FrequencyResponse>(system.model, kManyFrequencies);
+      const Eigen::VectorXcd& p = state.response->poles();
+      state.result.stability = stability_of(system.model, p);
       for (Eigen::Index i = 0; i < p.size(); ++i) {
         if (-p(i).real() <= 1e-9 * std::max(1.0, std::abs(p(i))))
           state.result.critical_poles.push_back(p(i));
@@ -234,8 +266,15 @@ EvaluationResult evaluate(const EvaluationSpec& spec) {
     out.frequencies_hz = grid;
     if (out.stability == Stability::unstable)
       continue;  // no transmissibility, no attenuation: the loop is unstable
-    in_strategy(s, StrategyPart::strategy, 0, "strategy '" + out.name + "'",
-                [&] { out.transmissibility = transmissibility(closed[s], spec.input, spec.output, grid); });
+    const StrategySpec& strategy = spec.strategies[s];
+    const bool own_roi = strategy.roi_high_hz > strategy.roi_low_hz;
+    // The grid points next to the actuation frequency too: attenuation() interpolates between them.
+    const PreciseBand precise{
+        std::min(own_roi ? strategy.roi_low_hz : spec.roi_low_hz, 0.99 * strategy.actuation_hz),
+        std::max(own_roi ? strategy.roi_high_hz : spec.roi_high_hz, 1.01 * strategy.actuation_hz)};
+    in_strategy(s, StrategyPart::strategy, 0, "strategy '" + out.name + "'", [&] {
+      out.transmissibility = transmissibility(closed[s], spec.input, spec.output, grid, precise);
+    });
     Eigen::Index largest = 0;
     out.transmissibility.cwiseAbs().maxCoeff(&largest);
     out.peak_db = magnitude_db(out.transmissibility(largest));

@@ -9,6 +9,7 @@
 
 #include "../balancing.hpp"
 #include "../format.hpp"
+#include "cmfm/control/frequency_response.hpp"
 #include "cmfm/error.hpp"
 
 namespace cmfm::control {
@@ -37,12 +38,6 @@ void check_same_sample_time(const StateSpaceModel& first, const StateSpaceModel&
                          format_number(second.sample_time) + " s)",
                      "discretise both with the same period (c2d), or connect continuous models only");
   }
-}
-
-// x = s = i 2 pi f (continuous) or z = exp(i 2 pi f T) (discrete).
-Complex frequency_variable(const StateSpaceModel& model, double frequency_hz) {
-  const Complex s(0.0, 2 * M_PI * frequency_hz);
-  return model.is_discrete() ? std::exp(s * model.sample_time) : s;
 }
 
 Eigen::MatrixXd block_diagonal(const Eigen::MatrixXd& first, const Eigen::MatrixXd& second) {
@@ -312,157 +307,19 @@ StateSpaceModel feedback(const StateSpaceModel& plant, const StateSpaceModel& co
   return out;
 }
 
-namespace {
-
-// G(x) = C (x I - A)^-1 B + D at many x from one Hessenberg reduction A = Q H Q^T: then
-// G(x) = (C Q) (x I - H)^-1 (Q^T B) + D, and x I - H is upper Hessenberg, solved in O(n^2 m) by
-// Gaussian elimination with partial pivoting between adjacent rows (Laub, "Efficient multivariable
-// frequency response computations", IEEE Trans. Autom. Control 26(2), 1981), instead of an
-// O(n^3) LU per frequency. A frequency on a pole gives a zero pivot and a non-finite result.
-// A is balanced first (detail::balancing, exact powers of two): lumped models with masses 1e4
-// apart otherwise lose digits near sharp resonances. Then G(x) = (C S) (x I - A_b)^-1 (S^-1 B) + D
-// with A_b = S^-1 A S.
-// The solve is backward stable in the norm of A only: a state far smaller than the others (the
-// tube's displacement on a 1e9 kg casing, 1e-10 of the casing's) comes out with an error of
-// eps |x|, not eps |x_i|. One step of iterative refinement with the residual of the original
-// x I - A (Skeel, "Iterative refinement implies numerical stability for Gaussian elimination",
-// Math. Comp. 35, 1980) makes the solve stable entry by entry: the 2-mass passive attenuation with
-// m1 = 1e15 kg then agrees with the closed form to 1e-12 dB instead of 4.5 dB.
-class HessenbergResponse {
- public:
-  explicit HessenbergResponse(const StateSpaceModel& model) : model_(model) {
-    if (model.states() == 0)
-      return;
-    const Eigen::VectorXd scale = detail::balancing(model.A);
-    const Eigen::MatrixXd balanced = scale.cwiseInverse().asDiagonal() * model.A * scale.asDiagonal();
-    const Eigen::HessenbergDecomposition<Eigen::MatrixXd> decomposition(balanced);
-    hessenberg_ = decomposition.matrixH();
-    const Eigen::MatrixXd q = decomposition.matrixQ();
-    to_hessenberg_ = (q.transpose() * scale.cwiseInverse().asDiagonal()).cast<Complex>();
-    from_hessenberg_ = (scale.asDiagonal() * q).cast<Complex>();
-    a_ = model.A.cast<Complex>();
-    b_ = model.B.cast<Complex>();
-    c_ = model.C.cast<Complex>();
-  }
-
-  Eigen::MatrixXcd at(Complex x) {
-    Eigen::MatrixXcd result = model_.D.cast<Complex>();
-    if (hessenberg_.rows() == 0)
-      return result;
-    state_ = solve(x, b_);
-    // The residual B - (x I - A) X in the original coordinates, and one correction.
-    residual_ = b_ - x * state_;
-    residual_.noalias() += a_ * state_;
-    state_ += solve(x, residual_);
-    result.noalias() += c_ * state_;
-    return result;
-  }
-
- private:
-  // (x I - A)^-1 rhs through the Hessenberg form.
-  Eigen::MatrixXcd solve(Complex x, const Eigen::MatrixXcd& rhs) {
-    const Eigen::Index n = hessenberg_.rows();
-    matrix_ = -hessenberg_.cast<Complex>();
-    matrix_.diagonal().array() += x;
-    solution_.noalias() = to_hessenberg_ * rhs;
-    for (Eigen::Index k = 0; k + 1 < n; ++k) {
-      if (std::abs(matrix_(k + 1, k)) > std::abs(matrix_(k, k))) {
-        matrix_.row(k).tail(n - k).swap(matrix_.row(k + 1).tail(n - k));
-        solution_.row(k).swap(solution_.row(k + 1));
-      }
-      const Complex factor = matrix_(k + 1, k) / matrix_(k, k);
-      matrix_.row(k + 1).tail(n - k - 1) -= factor * matrix_.row(k).tail(n - k - 1);
-      solution_.row(k + 1) -= factor * solution_.row(k);
-    }
-    matrix_.triangularView<Eigen::Upper>().solveInPlace(solution_);
-    return from_hessenberg_ * solution_;
-  }
-
-  const StateSpaceModel& model_;
-  Eigen::MatrixXd hessenberg_;
-  Eigen::MatrixXcd to_hessenberg_, from_hessenberg_, a_, b_, c_;
-  Eigen::MatrixXcd matrix_, solution_, state_, residual_;
-};
-
-// G(x) = (C V) diag(1 / (x - lambda_k)) (V^-1 B) + D from the eigendecomposition A = V Lambda V^-1
-// (of the balanced A, as above): O(n p m) per frequency after one O(n^3) decomposition, where the
-// Hessenberg solve costs O(n^2 m) per frequency. The grid refines every resonance (frequency_grid),
-// so it grows with n, and the Hessenberg solve made an evaluation cubic in n (600 states: minutes).
-// Only for a diagonalisable A whose eigenvectors are well conditioned: the modal sum's rounding
-// error is about kappa(V) eps relative to its terms, so kappa_1(V) <= 1e6 keeps it below 1e-10.
-class ModalResponse {
- public:
-  // Nothing when A's eigenvectors are not well conditioned (a defective or nearly defective A).
-  static std::optional<ModalResponse> of(const StateSpaceModel& model) {
-    constexpr double kMaxCondition = 1e6;
-    const Eigen::VectorXd scale = detail::balancing(model.A);
-    const Eigen::MatrixXd balanced = scale.cwiseInverse().asDiagonal() * model.A * scale.asDiagonal();
-    const Eigen::EigenSolver<Eigen::MatrixXd> solver(balanced, true);
-    if (solver.info() != Eigen::Success)
-      return std::nullopt;
-    const Eigen::MatrixXcd vectors = solver.eigenvectors();
-    const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(vectors);
-    // 1 / kappa_1(V), estimated as LAPACK's xGECON does (Hager's method: O(n^2) after the LU).
-    if (!(lu.rcond() >= 1.0 / kMaxCondition))
-      return std::nullopt;
-    ModalResponse out;
-    out.d_ = model.D.cast<Complex>();
-    out.eigenvalues_ = solver.eigenvalues();
-    out.input_ = lu.solve((scale.cwiseInverse().asDiagonal() * model.B).cast<Complex>());
-    out.output_ = (model.C * scale.asDiagonal()).cast<Complex>() * vectors;
-    return out;
-  }
-
-  // Each entry as one sum over the modes (a product through Eigen's matrix kernels would cost more
-  // than the sum for the 1 x 1 channels the evaluation asks for).
-  Eigen::MatrixXcd at(Complex x) const {
-    const Eigen::ArrayXcd weights = (x - eigenvalues_.array()).inverse();
-    Eigen::MatrixXcd result = d_;
-    for (Eigen::Index i = 0; i < result.rows(); ++i) {
-      for (Eigen::Index j = 0; j < result.cols(); ++j)
-        result(i, j) += (output_.row(i).transpose().array() * weights * input_.col(j).array()).sum();
-    }
-    return result;
-  }
-
- private:
-  Eigen::MatrixXcd d_, input_, output_;
-  Eigen::VectorXcd eigenvalues_;
-};
-
-// C (x I - A)^-1 B + D for `evaluations` values of x: modal where that pays (a decomposition of
-// some 35 n^3 flops against some 12 n^2 per Hessenberg solve: from about 3n evaluations; below 64
-// states the Hessenberg solve is cheap anyway) and A's eigenvectors allow it, else Hessenberg.
-class Response {
- public:
-  Response(const StateSpaceModel& model, std::size_t evaluations) {
-    constexpr Eigen::Index kModalMinStates = 64;
-    const Eigen::Index n = model.states();
-    if (n >= kModalMinStates && evaluations > static_cast<std::size_t>(4 * n))
-      modal_ = ModalResponse::of(model);
-    if (!modal_)
-      hessenberg_.emplace(model);
-  }
-  Eigen::MatrixXcd at(Complex x) { return modal_ ? modal_->at(x) : hessenberg_->at(x); }
-
- private:
-  std::optional<ModalResponse> modal_;
-  std::optional<HessenbergResponse> hessenberg_;
-};
-
-}  // namespace
-
 std::vector<Eigen::MatrixXcd> frequency_response(const StateSpaceModel& model,
                                                  const std::vector<double>& frequencies_hz) {
   validate(model, "frequency response");
   std::vector<Eigen::MatrixXcd> out;
   out.reserve(frequencies_hz.size());
-  Response response(model, frequencies_hz.size());
   for (double frequency : frequencies_hz) {
     if (!std::isfinite(frequency)) {
       throw InputError("frequency response", "a frequency is not finite", "give finite frequencies [Hz]");
     }
-    out.push_back(response.at(frequency_variable(model, frequency)));
+  }
+  const FrequencyResponse response(model, frequencies_hz.size());
+  for (double frequency : frequencies_hz) {
+    out.push_back(response.at(frequency));
     if (!out.back().array().isFinite().all()) {
       throw InputError("frequency response",
                        "the frequency " + format_number(frequency) + " Hz is on a pole of the model",
@@ -549,11 +406,14 @@ bool split_boundary_pole(const StateSpaceModel& model, const Eigen::VectorXcd& p
 }  // namespace
 
 Stability stability_of(const StateSpaceModel& model, double tolerance) {
+  return stability_of(model, poles(model), tolerance);
+}
+
+Stability stability_of(const StateSpaceModel& model, const Eigen::VectorXcd& p, double tolerance) {
   if (!(std::isfinite(tolerance) && tolerance >= 0.0)) {
     throw InputError("stability", "the tolerance " + format_number(tolerance) + " is not >= 0 and finite",
                      "give a small non-negative tolerance (default 1e-9)");
   }
-  const Eigen::VectorXcd p = poles(model);
   Stability result = Stability::stable;
   for (Eigen::Index i = 0; i < p.size(); ++i) {
     const double margin = stability_margin(model, p[i]);
@@ -579,7 +439,10 @@ StabilityMargins margins_of(const StateSpaceModel& loop, const MarginOptions& op
   }
   // Default range from the poles' magnitudes as continuous frequencies (|ln z| / T for z).
   double smallest = std::numeric_limits<double>::infinity(), largest = 0.0;
-  const Eigen::VectorXcd p = poles(loop);
+  // One decomposition for the poles, the grid and the bisections (a grid of at least 10 points
+  // per decade over the poles' range and 6 decades around it: many frequencies).
+  const FrequencyResponse response(loop, std::numeric_limits<std::size_t>::max());
+  const Eigen::VectorXcd& p = response.poles();
   for (Eigen::Index i = 0; i < p.size(); ++i) {
     if (loop.is_discrete() && p[i] == 0.0)
       continue;  // a pure delay z = 0 has no continuous frequency
@@ -603,9 +466,7 @@ StabilityMargins margins_of(const StateSpaceModel& loop, const MarginOptions& op
 
   const int points =
       std::max(2, static_cast<int>(std::ceil(options.points_per_decade * std::log10(f_max / f_min))) + 1);
-  // One decomposition for the grid and the bisections, not an O(n^3) LU per frequency.
-  Response response(loop, static_cast<std::size_t>(points));
-  const auto loop_at = [&](double f) { return response.at(frequency_variable(loop, f))(0, 0); };
+  const auto loop_at = [&](double f) { return response.at(f, 0, 0); };
   const auto imaginary = [&](double f) { return loop_at(f).imag(); };
   const auto log_magnitude = [&](double f) { return std::log(std::abs(loop_at(f))); };
   std::vector<double> grid(static_cast<std::size_t>(points));
@@ -613,8 +474,12 @@ StabilityMargins margins_of(const StateSpaceModel& loop, const MarginOptions& op
   for (int k = 0; k < points; ++k) {
     grid[static_cast<std::size_t>(k)] =
         f_min * std::pow(f_max / f_min, static_cast<double>(k) / (points - 1));
-    values[static_cast<std::size_t>(k)] = loop_at(grid[static_cast<std::size_t>(k)]);
   }
+  // The grid at the modal sum's speed (a value far below round-off stays as it is: such a |L| is
+  // not near 1, and its sign changes are checked again by the bisection's precise values).
+  const Eigen::VectorXcd grid_values = response.channel(grid, 0, 0);
+  for (std::size_t k = 0; k < grid.size(); ++k)
+    values[k] = grid_values(static_cast<Eigen::Index>(k));
 
   StabilityMargins out;
   out.gain_margin = out.gain_margin_db = out.phase_margin_deg = std::numeric_limits<double>::infinity();

@@ -5,6 +5,7 @@
 
 #include "cmfm/control/blocks.hpp"
 #include "cmfm/control/evaluation.hpp"
+#include "cmfm/control/frequency_response.hpp"
 #include "cmfm/control/fxlms.hpp"
 #include "cmfm/control/loops.hpp"
 #include "cmfm/control/lti.hpp"

@@ -84,10 +84,9 @@ enum class FeedbackSign { negative, positive };
 /// singular: the algebraic loop through the feedthroughs has no solution).
 StateSpaceModel feedback(const StateSpaceModel& plant, const StateSpaceModel& controller, FeedbackSign sign);
 
-/// G at each frequency [Hz] (outputs x inputs per frequency): A balanced and reduced to Hessenberg
-/// form once, then one O(n^2 m) Hessenberg solve per frequency (Laub 1981). Throws InputError for
-/// a non-finite frequency and for a frequency on a pole (a zero pivot: the response is not
-/// finite).
+/// G at each frequency [Hz] (outputs x inputs per frequency), from one decomposition of A
+/// (FrequencyResponse: Hessenberg or block-diagonal Schur form). Throws InputError for a
+/// non-finite frequency and for a frequency on a pole (the response is not finite).
 std::vector<Eigen::MatrixXcd> frequency_response(const StateSpaceModel& model,
                                                  const std::vector<double>& frequencies_hz);
 
@@ -104,6 +103,8 @@ bool is_stable(const StateSpaceModel& model, double tolerance = 1e-9);
 /// an undamped mode); unstable: some pole outside.
 enum class Stability { stable, marginal, unstable };
 Stability stability_of(const StateSpaceModel& model, double tolerance = 1e-9);
+/// The same from the poles of `model` already computed (FrequencyResponse::poles()).
+Stability stability_of(const StateSpaceModel& model, const Eigen::VectorXcd& poles, double tolerance = 1e-9);
 
 /// The search of margins_of: a logarithmic grid over [min, max] [Hz] refined by bisection.
 /// Unset bounds are taken from the poles: 1e-3 x the smallest non-zero |p| / 2 pi to 1e3 x the
