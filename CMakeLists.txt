@@ -33,7 +33,13 @@ endif()
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)   # MATLAB .mat files (Debian libmatio-dev)
 find_package(ZLIB REQUIRED)   # the .mat reader inflates v7's compressed variables itself
 
-set(cmfm_warnings -Wall -Wextra -Wpedantic -Werror)
+# Warnings are errors in development and CI (the default); a packager building with another
+# compiler, whose new warnings are not ours to fix in their build, turns it off.
+option(CMFM_WERROR "Treat compiler warnings as errors" ON)
+set(cmfm_warnings -Wall -Wextra -Wpedantic)
+if(CMFM_WERROR)
+  list(APPEND cmfm_warnings -Werror)
+endif()
 if(CMFM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)

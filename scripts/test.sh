@@ -12,6 +12,11 @@ phase() { echo "== [$SECONDS s] $*"; }
 
 phase "style: every C++ file as clang-format (.clang-format) writes it"
 find include src apps tests examples bench -name '*.cpp' -o -name '*.hpp' | xargs clang-format --dry-run -Werror
+# The installed headers compile in strict C++17, where M_PI (POSIX) need not exist: cmfm::pi.
+if grep -rn 'M_PI' include --include='*.hpp' | grep -v '^include/cmfm/constants.hpp:1:'; then
+  echo "error: M_PI in a public header; use cmfm::pi (cmfm/constants.hpp)" >&2
+  exit 1
+fi
 
 python="$PWD/.venv/bin/python"  # the project's virtual environment (scripts/setup.sh)
 phase "Release build"

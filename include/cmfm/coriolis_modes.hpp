@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "cmfm/assembly.hpp"
+#include "cmfm/constants.hpp"
 #include "cmfm/progress.hpp"
 #include "cmfm/reduced_model.hpp"
 
@@ -56,7 +57,7 @@ struct CoriolisMode {
   double residual = 0.0;
 
   double omega() const { return eigenvalue.imag(); }                        ///< [rad/s]
-  double frequency_hz() const { return eigenvalue.imag() / (2.0 * M_PI); }  ///< [Hz]
+  double frequency_hz() const { return eigenvalue.imag() / (2.0 * pi); }  ///< [Hz]
   double growth_rate() const { return eigenvalue.real(); }                  ///< [1/s], > 0 unstable
   /// zeta = -Re s / |s| (0 for s = 0).
   double damping_ratio() const;

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "cmfm/assembly.hpp"
+#include "cmfm/constants.hpp"
 #include "cmfm/coriolis_modes.hpp"
 #include "cmfm/reduced_model.hpp"
 
@@ -31,7 +32,7 @@ struct UnstableEigenvalue {
   std::complex<double> eigenvalue;  ///< s [rad/s], Re s > 0, Im s >= 0 (one of a conjugate pair)
   Kind kind = Kind::divergence;     ///< divergence: s real (to 1e-6 |s|); flutter: s oscillates
   double growth_rate() const { return eigenvalue.real(); }                  ///< [1/s]
-  double frequency_hz() const { return eigenvalue.imag() / (2.0 * M_PI); }  ///< [Hz]
+  double frequency_hz() const { return eigenvalue.imag() / (2.0 * pi); }  ///< [Hz]
 };
 
 struct Stability {
