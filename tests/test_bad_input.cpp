@@ -1,9 +1,6 @@
 // Rejection paths of the model API: every bad value, unknown reference, duplicate name and
 // inconsistent constraint must throw cmfm::InputError whose what() names the entity that holds the
 // bad value ("node 'n3'", "section 'tube'", "tube 'e4'", ...) and says what to do about it.
-//
-// Tests named *SlipsThrough* document values that the library accepts although they are invalid;
-// they expect the rejection and fail until the library adds it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -122,10 +119,9 @@ TEST(BadInputMaterial, PoissonRatioOutsideOpenInterval) {
 }
 
 // A Material given by E and G has nu = E / (2 G) - 1. G < E / 3 means nu > 0.5, which no stable
-// isotropic material has; the shear factor of circular tubes uses this nu. Material::validate()
-// (and so Model::add_material) checks only E > 0, G > 0 and the density, so the value slips
-// through although from_poisson rejects the same material.
-TEST(BadInputMaterial, PoissonRatioFromShearModulusSlipsThrough) {
+// isotropic material has (the shear factor of circular tubes uses this nu): add_material refuses
+// it as from_poisson refuses the same material.
+TEST(BadInputMaterial, PoissonRatioFromShearModulusAboveOneHalf) {
   const Material soft{"soft", 200e9, 50e9, 7800};  // nu = 1.0
   ASSERT_DOUBLE_EQ(soft.poisson_ratio(), 1.0);
   Model model;
@@ -217,11 +213,10 @@ TEST(BadInputSection, AddSectionValidatesHandMadeSections) {
   EXPECT_EQ(model.sections().size(), 1u);
 }
 
-// Section::validate() checks only A, I, J and the areas; a circular tube's own geometry (D, wall)
-// is not checked again, so a section edited after circular_tube() with wall > D/2 (or D = 0) is
-// accepted and shear_area() (Cowper's factor, from m = d / D) then silently uses a negative or
-// NaN bore ratio.
-TEST(BadInputSection, EditedCircularTubeGeometrySlipsThrough) {
+// A circular tube's own geometry (D, wall) is checked again when it is added: a section edited
+// after circular_tube() with wall > D/2 (or D = 0) would give shear_area() (Cowper's factor, from
+// m = d / D) a negative or NaN bore ratio.
+TEST(BadInputSection, EditedCircularTubeGeometry) {
   Section edited = Section::circular_tube("tube", 6e-3, 0.5e-3);
   edited.wall = 4e-3;  // bore -2 mm
   Model model;

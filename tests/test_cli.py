@@ -137,16 +137,12 @@ def test_missing_model_file(cmfm, tmp_path):
 
 def test_check_misses_a_mechanism_that_modes_finds(cmfm):
     """A pin held by two collinear trusses (no fluid in the model): every diagonal of K is
-    non-zero, so the assembly's zero-diagonal test passes and only the eigen-solution
-    (cmfm modes) finds the zero mode; the corpus file therefore says '# command: modes'.
-    'cmfm check' should find it too (a sparse Cholesky of K would): recorded as xfail."""
+    non-zero, so the assembly's zero-diagonal test passes and only an eigen-solution finds the
+    zero mode. Both `cmfm modes` and `cmfm check` (which solves for the lowest modes) name it."""
     path = BAD / "mechanism_collinear_trusses_modes.yaml"
-    status, out, err = run(cmfm, "modes", path)
-    assert_bad_input(status, out, err, ["zero-frequency", "'pin' (ux,uy)"])
-    status, out, err = run(cmfm, "check", path)
-    if status == 0:
-        pytest.xfail("cmfm check does not detect mechanisms whose stiffness diagonals are all non-zero")
-    assert_bad_input(status, out, err, ["mechanism"])
+    for command in ("modes", "check"):
+        status, out, err = run(cmfm, command, path)
+        assert_bad_input(status, out, err, ["zero-frequency", "'pin' (ux,uy)"])
 
 
 # ---------------------------------------------------------------------------------------------
