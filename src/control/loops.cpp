@@ -64,8 +64,9 @@ void validate(const NamedSystem& system, const std::string& where) {
     for (const auto& name : *names) {
       // A NUL byte would cut the name in every message and file that prints it.
       if (name.find('\0') != std::string::npos) {
-        throw InputError(where, "the signal name '" + name.substr(0, name.find('\0')) + "\\0...' contains a NUL byte",
-                         "give names of printable characters");
+        throw InputError(
+            where, "the signal name '" + name.substr(0, name.find('\0')) + "\\0...' contains a NUL byte",
+            "give names of printable characters");
       }
       if (name.empty() || !seen.insert(name).second) {
         throw InputError(where, "the signal name '" + name + "' is empty or repeated",
