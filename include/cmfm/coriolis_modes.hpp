@@ -56,9 +56,9 @@ struct CoriolisMode {
   /// The sparse solver's vectors converge best near the target: solve around the mode wanted.
   double residual = 0.0;
 
-  double omega() const { return eigenvalue.imag(); }                        ///< [rad/s]
+  double omega() const { return eigenvalue.imag(); }                      ///< [rad/s]
   double frequency_hz() const { return eigenvalue.imag() / (2.0 * pi); }  ///< [Hz]
-  double growth_rate() const { return eigenvalue.real(); }                  ///< [1/s], > 0 unstable
+  double growth_rate() const { return eigenvalue.real(); }                ///< [1/s], > 0 unstable
   /// zeta = -Re s / |s| (0 for s = 0).
   double damping_ratio() const;
 };

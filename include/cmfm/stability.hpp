@@ -31,7 +31,7 @@ struct UnstableEigenvalue {
   enum class Kind { divergence, flutter };
   std::complex<double> eigenvalue;  ///< s [rad/s], Re s > 0, Im s >= 0 (one of a conjugate pair)
   Kind kind = Kind::divergence;     ///< divergence: s real (to 1e-6 |s|); flutter: s oscillates
-  double growth_rate() const { return eigenvalue.real(); }                  ///< [1/s]
+  double growth_rate() const { return eigenvalue.real(); }                ///< [1/s]
   double frequency_hz() const { return eigenvalue.imag() / (2.0 * pi); }  ///< [Hz]
 };
 
