@@ -3,9 +3,9 @@
 
 #include "cmfm/assembly.hpp"
 #include "cmfm/atomic_file.hpp"
+#include "cmfm/constants.hpp"
 #include "cmfm/control/control.hpp"
 #include "cmfm/coriolis_modes.hpp"
-#include "cmfm/constants.hpp"
 #include "cmfm/dof_map.hpp"
 #include "cmfm/elements.hpp"
 #include "cmfm/error.hpp"
