@@ -34,6 +34,7 @@
 #include "cmfm/evaluation_file.hpp"
 #include "cmfm/model_file.hpp"
 #include "output.hpp"
+#include "progress_display.hpp"
 
 extern char** environ;
 
@@ -449,7 +450,9 @@ int run_program(int argc, char** argv) {
     if (!outputs.plot_dir.empty())
       cmfm::check_output_directory(outputs.plot_dir, "--plot " + outputs.plot_dir);
     const cmfm::EvaluationFile file = cmfm::load_evaluation_file(path, overrides);
-    const cmfm::control::EvaluationResult result = cmfm::evaluate_file(file);
+    cli::Progress progress;
+    progress.stage("evaluating " + path);
+    const cmfm::control::EvaluationResult result = cmfm::evaluate_file(file, progress.callback());
     const json report = report_json(file, result);
     // Everything is computed before anything is written: a failure leaves no partial output.
     if (!outputs.csv_dir.empty())

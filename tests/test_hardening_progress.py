@@ -36,3 +36,15 @@ def test_a_long_stage_reports_plain_progress_lines(cmfm):
 def test_an_unreadable_interval_is_the_default(cmfm):
     result = run(cmfm, "check", str(EXAMPLE), seconds="soon")
     assert result.returncode == 0 and result.stderr == "", result.stderr
+
+
+def test_cmfm_control_reports_its_strategies(cmfm_control):
+    evaluation = ROOT / "examples" / "control" / "window_platform.yaml"
+    quiet = run(cmfm_control, str(evaluation))
+    logged = run(cmfm_control, str(evaluation), seconds="0")
+    assert quiet.returncode == logged.returncode == 0, logged.stderr
+    assert quiet.stderr == ""
+    lines = logged.stderr.splitlines()
+    assert any(line.startswith("[cmfm] evaluating ") and ": closing strategies " in line for line in lines), lines
+    assert any(": responses " in line for line in lines), lines
+    assert logged.stdout == quiet.stdout

@@ -45,7 +45,7 @@ struct EvaluationFile {
 /// control::evaluate(file.spec) with the errors of a strategy as errors at the strategy, loop or
 /// path of the file that caused them: control::StrategyError as ModelFileError,
 /// control::StrategyNumericalError as NumericalError whose where() is that file:line:column.
-control::EvaluationResult evaluate_file(const EvaluationFile& file);
+control::EvaluationResult evaluate_file(const EvaluationFile& file, const ProgressCallback& progress = {});
 
 /// The part of a file name that stands for a strategy (cmfm-control --csv writes
 /// transmissibility_<slug>.csv): the name in lower case with every character other than a letter or

@@ -170,7 +170,12 @@ EvaluationResult evaluate(const EvaluationSpec& spec) {
 
   std::vector<ClosedStrategy> closed;
   Eigen::VectorXcd all_poles(0);
+  const auto report = [&](const char* step, std::size_t done) {
+    if (spec.progress)
+      spec.progress(step, static_cast<double>(done), static_cast<double>(spec.strategies.size()));
+  };
   for (std::size_t s = 0; s < spec.strategies.size(); ++s) {
+    report("closing strategies", s);
     const StrategySpec& strategy = spec.strategies[s];
     const std::string where = "strategy '" + strategy.name + "'";
     in_strategy(s, StrategyPart::strategy, 0, where, [&] {
@@ -262,6 +267,7 @@ EvaluationResult evaluate(const EvaluationSpec& spec) {
   if (spec.error)
     result.spectrum_psd = spec.error->spectrum.values(grid);
   for (std::size_t s = 0; s < closed.size(); ++s) {
+    report("responses", s);
     StrategyResult& out = closed[s].result;
     out.frequencies_hz = grid;
     if (out.stability == Stability::unstable)

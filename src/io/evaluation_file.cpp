@@ -922,9 +922,11 @@ SourceLocation location_of(const EvaluationFile& file, const Failure& error) {
 
 }  // namespace
 
-control::EvaluationResult evaluate_file(const EvaluationFile& file) {
+control::EvaluationResult evaluate_file(const EvaluationFile& file, const ProgressCallback& progress) {
   try {
-    return control::evaluate(file.spec);
+    control::EvaluationSpec spec = file.spec;
+    spec.progress = progress;
+    return control::evaluate(spec);
   } catch (const control::StrategyError& error) {
     throw ModelFileError(location_of(file, error), error.where() + ": " + error.problem(), error.fix());
   } catch (const control::StrategyNumericalError& error) {

@@ -22,6 +22,7 @@
 #include "cmfm/control/metrics.hpp"
 #include "cmfm/control/spectra.hpp"
 #include "cmfm/error.hpp"
+#include "cmfm/progress.hpp"
 
 namespace cmfm::control {
 
@@ -107,6 +108,8 @@ struct EvaluationSpec {
   std::optional<NoiseSpec> noise;
   /// Largest singular value of the transmissibility from these inputs to these outputs (MIMO).
   std::vector<std::string> singular_value_inputs, singular_value_outputs;
+  /// Called with "closing strategies" and then "responses" (done / total strategies).
+  ProgressCallback progress;
 };
 
 struct LoopReport {
