@@ -45,8 +45,16 @@ std::pair<cmfm::ModelFile, cmfm::System> load_and_assemble(const Common& common,
   progress.stage("loading " + common.model_path);
   cmfm::ModelFile file = cmfm::load_model_file(common.model_path, load_options(common));
   print_warnings(file);
+  if (common.fluid_forces == "combined") {
+    file.assembly.fluid_forces = cmfm::FluidForceModel::combined;
+  } else if (common.fluid_forces == "conventional") {
+    file.assembly.fluid_forces = cmfm::FluidForceModel::conventional;
+  } else if (!common.fluid_forces.empty()) {
+    throw cmfm::InputError("--fluid-forces " + common.fluid_forces, "is not a fluid-force model",
+                           "give combined (the default) or conventional (for comparison only)");
+  }
   progress.stage("assembling");
-  cmfm::System system = cmfm::assemble(file.model, {}, progress.callback());
+  cmfm::System system = cmfm::assemble(file.model, file.assembly, progress.callback());
   return {std::move(file), std::move(system)};
 }
 

@@ -27,6 +27,7 @@ struct Common {
   std::vector<std::string> settings;
   bool strict = false;
   bool json = false;
+  std::string fluid_forces;  ///< --fluid-forces: replaces the model file's fluid_forces when given
 };
 
 cmfm::LoadOptions load_options(const Common& common);

@@ -167,6 +167,8 @@ int run_check(const Common& common) {
       {"bounding_box_m", {{"min", {low.x(), low.y(), low.z()}}, {"max", {high.x(), high.y(), high.z()}}}},
       {"mass_flow_kg_s", file.operating_point.mass_flow},
       {"pressure_pa", file.operating_point.pressure},
+      {"fluid_forces",
+       file.assembly.fluid_forces == cmfm::FluidForceModel::conventional ? "conventional" : "combined"},
       {"warnings", file.warnings.size()},
       {"stable", stability.stability.stable},
       {"stability", cli::stability_json(stability)}};
@@ -190,6 +192,8 @@ int run_check(const Common& common) {
               high.x(), high.y(), high.z());
   std::printf("  operating point: mass flow %.6g kg/s, pressure %.6g Pa\n", file.operating_point.mass_flow,
               file.operating_point.pressure);
+  if (file.assembly.fluid_forces == cmfm::FluidForceModel::conventional)
+    std::printf("  fluid forces: conventional (without the steady axial force: for comparison only)\n");
   std::printf("  actuators: %s\n", actuators.empty() ? "none" : cli::json_text(actuators, -1).c_str());
   std::printf("  sensors:   %s\n", sensors.empty() ? "none" : cli::json_text(sensors, -1).c_str());
   cli::print_stability(stability);
@@ -308,6 +312,9 @@ int run_program(int argc, char** argv) {
     command->add_flag("--strict", common.strict,
                       "treat warnings about implausible values, and an unstable operating point, as errors");
     command->add_flag("--json", common.json, "print one JSON document instead of a table");
+    command->add_option("--fluid-forces", common.fluid_forces,
+                        "steady fluid forces: combined (default) or conventional (without the steady axial "
+                        "force, for comparison); replaces the model file's fluid_forces");
   };
   CLI::App* check = app.add_subcommand("check", "validate a model and print a summary");
   add_common(check);

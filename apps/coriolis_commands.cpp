@@ -559,7 +559,7 @@ int run_sweep(const Common& common, const SweepArgs& args) {
       for (const std::size_t f : swept)
         model.set_fluid_density(f, values[i]);
       progress.stage("density step " + std::to_string(i + 1) + " of " + std::to_string(values.size()));
-      const cmfm::System step_system = cmfm::assemble(model);
+      const cmfm::System step_system = cmfm::assemble(model, file.assembly);
       const Reduced reduced = reduce_model(step_system, pressure, args.basis, options.modes.count, progress);
       cmfm::SweepOptions step_options = options;
       step_options.modes.count =

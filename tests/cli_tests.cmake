@@ -23,10 +23,13 @@ add_test(NAME control_cli_tests
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(control_cli_tests PROPERTIES TIMEOUT 900 LABELS cli ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
 
-# The hardening suites (tests/test_hardening_*.py: hostile and careless input, output safety,
-# bounded work, no silently wrong answer), one CTest entry per file so that they run in parallel.
-file(GLOB cmfm_hardening_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/test_hardening_*.py)
-foreach(suite IN LISTS cmfm_hardening_tests)
+# Every other suite (tests/test_*.py: the hardening suites of hostile and careless input, output
+# safety, bounded work and no silently wrong answer, and the suites of later features), one CTest
+# entry per file so that they run in parallel.
+file(GLOB cmfm_python_suites CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/test_*.py)
+list(REMOVE_ITEM cmfm_python_suites ${CMAKE_CURRENT_LIST_DIR}/test_cli.py ${CMAKE_CURRENT_LIST_DIR}/test_examples.py
+     ${CMAKE_CURRENT_LIST_DIR}/test_control_cli.py ${CMAKE_CURRENT_LIST_DIR}/test_plot_script.py)
+foreach(suite IN LISTS cmfm_python_suites)
   get_filename_component(suite_name ${suite} NAME_WE)
   add_test(NAME ${suite_name}
     COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${suite}

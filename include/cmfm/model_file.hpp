@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cmfm/assembly.hpp"
 #include "cmfm/error.hpp"
 #include "cmfm/model.hpp"
 
@@ -77,6 +78,7 @@ struct ModelFile {
   Model model;
   OperatingPoint operating_point;
   ModalDamping modal_damping;
+  AssemblyOptions assembly;                              ///< fluid_forces: combined | conventional
   std::map<std::string, double> parameters;              ///< final parameter values
   std::map<std::string, std::size_t> named_points;       ///< "tube.point" -> node index
   std::map<std::string, SourceLocation> node_locations;  ///< where each node was defined

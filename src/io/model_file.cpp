@@ -134,7 +134,7 @@ class Loader : private detail::YamlReader {
 const std::vector<std::string> kTopLevelKeys = {
     "cmfm_model", "include",   "parameters", "materials", "sections",     "fluids",   "operating_point",
     "casing",     "nodes",     "elements",   "tubes",     "rigid_bodies", "bushings", "rigid_links",
-    "supports",   "actuators", "sensors",    "inputs",    "outputs",      "damping"};
+    "supports",   "actuators", "sensors",    "inputs",    "outputs",      "damping",  "fluid_forces"};
 
 using detail::position_in;
 
@@ -1245,6 +1245,21 @@ void Loader::build_damping_and_operating_point() {
           result_.modal_damping.quality_factor = positive(child(m, "Q"), "modal Q");
         if (has(m, "zeta"))
           result_.modal_damping.damping_ratio = positive(child(m, "zeta"), "modal zeta");
+      }
+    }
+    if (has(doc, "fluid_forces")) {
+      // The steady fluid forces' model (FluidForceModel): combined (the default) or the
+      // conventional theory, for comparison (docs/formulation.md).
+      const Located forces = child(doc, "fluid_forces");
+      const std::string name = text(forces, "fluid_forces");
+      if (name == "combined") {
+        result_.assembly.fluid_forces = FluidForceModel::combined;
+      } else if (name == "conventional") {
+        result_.assembly.fluid_forces = FluidForceModel::conventional;
+      } else {
+        fail(forces, "fluid_forces '" + name + "' is not a fluid-force model",
+             "give combined (the steady axial force of the fluid load, the default) or conventional (without "
+             "it, for comparison only)");
       }
     }
     if (has(doc, "operating_point")) {
