@@ -68,8 +68,9 @@ StateSpace state_space(const Model& model, const System& system, const ReducedMo
                        const StateSpaceOptions& options);
 
 /// G(i omega) = C (i omega I - A)^-1 B + D at each frequency [Hz] (outputs x inputs per
-/// frequency), by one eigendecomposition of A (W Lambda W^-1; per frequency O(states x
-/// outputs x inputs)); a per-frequency dense solve when W is ill-conditioned (cond > 1e10).
+/// frequency): the second-order states scaled to [Omega z; z'], then control::FrequencyResponse
+/// (one decomposition; the refined Hessenberg solve, or the modal sum for large models at many
+/// frequencies). Throws NumericalError when a response overflows.
 std::vector<Eigen::MatrixXcd> frequency_response(const StateSpace& model,
                                                  const std::vector<double>& frequencies_hz);
 

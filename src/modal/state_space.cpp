@@ -5,8 +5,8 @@
 #include <cmath>
 #include <complex>
 
-#include "../balancing.hpp"
 #include "../format.hpp"
+#include "cmfm/control/frequency_response.hpp"
 #include "cmfm/elements.hpp"
 #include "cmfm/error.hpp"
 
@@ -284,43 +284,17 @@ std::vector<Eigen::MatrixXcd> frequency_response(const StateSpace& model,
         scale[i] = 1.0 / std::sqrt(k);
     }
   }
-  {
-    const Eigen::MatrixXd prescaled = scale.cwiseInverse().asDiagonal() * model.a * scale.asDiagonal();
-    scale = scale.cwiseProduct(detail::balancing(prescaled));
-  }
-  const Eigen::MatrixXd a = scale.cwiseInverse().asDiagonal() * model.a * scale.asDiagonal();
-  const Eigen::MatrixXd b = scale.cwiseInverse().asDiagonal() * model.b;
-  const Eigen::MatrixXd c = model.c * scale.asDiagonal();
-  // The complex Schur-based solver: Eigen's real EigenSolver loses 1e-8 in the eigenvectors of
-  // the window example's lightly damped pairs, the complex one 1e-13 (checked against a
-  // per-frequency LU solve).
-  Eigen::ComplexEigenSolver<Eigen::MatrixXcd> eigen(a.cast<Complex>());
-  bool diagonal = eigen.info() == Eigen::Success;
-  Eigen::MatrixXcd left, right;
-  Eigen::VectorXcd poles;
-  if (diagonal) {
-    const Eigen::MatrixXcd w = eigen.eigenvectors();
-    Eigen::PartialPivLU<Eigen::MatrixXcd> lu(w);
-    const double condition = lu.rcond() > 0 ? 1.0 / lu.rcond() : INFINITY;
-    diagonal = condition < 1e10;
-    if (diagonal) {
-      left = c.cast<Complex>() * w;
-      right = lu.solve(b.cast<Complex>());
-      poles = eigen.eigenvalues();
-    }
-  }
+  // The control library's FrequencyResponse does the rest (its own balancing, then the refined
+  // Hessenberg solve or the modal sum): one frequency-response algorithm for both libraries.
+  control::StateSpaceModel scaled;
+  scaled.A = scale.cwiseInverse().asDiagonal() * model.a * scale.asDiagonal();
+  scaled.B = scale.cwiseInverse().asDiagonal() * model.b;
+  scaled.C = model.c * scale.asDiagonal();
+  scaled.D = model.d;
+  const control::FrequencyResponse response(scaled, frequencies_hz.size());
   for (const double f : frequencies_hz) {
-    const Complex s(0, 2 * M_PI * f);
-    if (diagonal) {
-      const Eigen::VectorXcd inverse = (s - poles.array()).inverse().matrix();
-      out.push_back(left * inverse.asDiagonal() * right + model.d.cast<Complex>());
-      require_finite_response(out.back(), f);
-    } else {
-      const Eigen::MatrixXcd shifted = s * Eigen::MatrixXcd::Identity(states, states) - a.cast<Complex>();
-      out.push_back(c.cast<Complex>() * shifted.partialPivLu().solve(b.cast<Complex>()) +
-                    model.d.cast<Complex>());
-      require_finite_response(out.back(), f);
-    }
+    out.push_back(response.at(f));
+    require_finite_response(out.back(), f);
   }
   return out;
 }
