@@ -485,7 +485,7 @@ int run_program(int argc, char** argv) {
     }
     std::fprintf(stderr, "%s: error: %s. %s\n", where.c_str(), error.problem().c_str(), error.fix().c_str());
     return kExitBadInput;
-  } catch (const cmfm::ModelFileError& error) {
+  } catch (const cmfm::InputFileError& error) {
     std::fprintf(stderr, "%s: error: %s. %s\n", error.where().c_str(), error.problem().c_str(),
                  error.fix().c_str());
     return kExitBadInput;

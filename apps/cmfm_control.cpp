@@ -465,7 +465,7 @@ int run_program(int argc, char** argv) {
       print_table(file, report);
     cli::finish_standard_output();
     return 0;
-  } catch (const cmfm::ModelFileError& error) {
+  } catch (const cmfm::InputFileError& error) {
     std::fprintf(stderr, "%s: error: %s. %s\n", error.where().c_str(), error.problem().c_str(),
                  error.fix().c_str());
     return kExitBadInput;

@@ -23,4 +23,8 @@ MechanismError::MechanismError(std::string where, std::string problem, std::stri
                                std::vector<std::string> free_dofs)
     : Error(std::move(where), std::move(problem), std::move(fix)), free_dofs_(std::move(free_dofs)) {}
 
+std::string SourceLocation::str() const {
+  return file + ":" + std::to_string(line) + ":" + std::to_string(column);
+}
+
 }  // namespace cmfm

@@ -46,7 +46,7 @@ TEST(ModelBounds, TheTubeThatGoesPastTheLimitIsRefusedAtItsName) {
     parse_model_text(kHead + straight_tube("a", 0, "0.1") + straight_tube("b", 1, "1/11"), "limit.yaml",
                      with_element_limit(20));
     FAIL() << "a model past the element limit was accepted";
-  } catch (const ModelFileError& error) {
+  } catch (const InputFileError& error) {
     EXPECT_EQ(error.location().line, 16);
     EXPECT_EQ(error.location().column, 3);
     EXPECT_NE(std::string(error.what()).find("tube 'b' brings the model to 21 elements"), std::string::npos)
@@ -59,7 +59,7 @@ TEST(ModelBounds, ExplicitElementsCountWithTubeElements) {
                            "nodes:\n  p: [0, 5, 0]\n  q: [1, 5, 0]\n"
                            "elements:\n  e: {type: beam, nodes: [p, q], section: pipe, material: steel}\n";
   EXPECT_EQ(parse_model_text(text, "mixed.yaml", with_element_limit(11)).model.beams().size(), 1u);
-  EXPECT_THROW(parse_model_text(text, "mixed.yaml", with_element_limit(10)), ModelFileError);
+  EXPECT_THROW(parse_model_text(text, "mixed.yaml", with_element_limit(10)), InputFileError);
 }
 
 }  // namespace

@@ -112,11 +112,11 @@ std::string pipe(const std::string& length, const std::string& fraction = "") {
   return text;
 }
 
-// The location and the problem of the ModelFileError that parse_model_text throws.
+// The location and the problem of the InputFileError that parse_model_text throws.
 std::string refusal(const std::string& text, const cmfm::LoadOptions& options = {}) {
   try {
     cmfm::parse_model_text(text, "m.yaml", options);
-  } catch (const cmfm::ModelFileError& error) {
+  } catch (const cmfm::InputFileError& error) {
     return error.where() + " " + error.problem() + " " + error.fix();
   }
   return "accepted";
@@ -161,7 +161,7 @@ TEST(ModelInput, SetTakesAnExpressionWhereTheParameterIsDefined) {
   try {
     cmfm::parse_model_text(pipe("1"), "m.yaml", options);
     FAIL() << "--set L=2*D accepted before D is defined";
-  } catch (const cmfm::ModelFileError&) {
+  } catch (const cmfm::InputFileError&) {
     FAIL() << "a --set error must not have a file position";
   } catch (const cmfm::InputError& error) {
     EXPECT_EQ(error.where(), "--set L=2*D");

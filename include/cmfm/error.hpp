@@ -30,6 +30,27 @@ class InputError : public Error {
   using Error::Error;
 };
 
+/// A place in an input file (a model, an evaluation, a state-space file); line and column are
+/// 1-based.
+struct SourceLocation {
+  std::string file;
+  int line = 0;
+  int column = 0;
+  std::string str() const;  ///< "file:line:column"
+};
+
+/// Bad input at a place in an input file: where() is "file:line:column". Both loaders (model
+/// files, evaluation files) and the state-space readers throw it.
+class InputFileError : public InputError {
+ public:
+  InputFileError(const SourceLocation& location, const std::string& problem, const std::string& fix)
+      : InputError(location.str(), problem, fix), location_(location) {}
+  const SourceLocation& location() const noexcept { return location_; }
+
+ private:
+  SourceLocation location_;
+};
+
 /// The free stiffness is singular: the listed DOFs ("node.direction") can move without strain.
 class MechanismError : public Error {
  public:

@@ -3,7 +3,7 @@
 //
 // An evaluation file names plants (lumped, modal, or a state-space file written by
 // `cmfm statespace -o model.json`), the strategies built on them, and the metrics. Bad input gets a
-// ModelFileError at file:line:column, like a model file.
+// InputFileError at file:line:column, like a model file.
 #pragma once
 
 #include <map>
@@ -43,13 +43,13 @@ struct EvaluationFile {
 };
 
 /// control::evaluate(file.spec) with the errors of a strategy as errors at the strategy, loop or
-/// path of the file that caused them: control::StrategyError as ModelFileError,
+/// path of the file that caused them: control::StrategyError as InputFileError,
 /// control::StrategyNumericalError as NumericalError whose where() is that file:line:column.
 control::EvaluationResult evaluate_file(const EvaluationFile& file, const ProgressCallback& progress = {});
 
 /// The part of a file name that stands for a strategy (cmfm-control --csv writes
 /// transmissibility_<slug>.csv): the name in lower case with every character other than a letter or
-/// a digit replaced by '_'. Two strategies of one file never have the same slug (ModelFileError).
+/// a digit replaced by '_'. Two strategies of one file never have the same slug (InputFileError).
 std::string strategy_slug(const std::string& name);
 
 /// Reads an evaluation file; relative paths in it (state-space files, CSV spectra) are relative to
@@ -65,7 +65,7 @@ EvaluationFile parse_evaluation_text(const std::string& text, const std::string&
                                      const std::map<std::string, std::string>& overrides = {});
 
 /// A state space written by `cmfm statespace -o model.json` (A, B, C, D, input_names,
-/// output_names) as a NamedSystem. ModelFileError naming the file for a missing or malformed one.
+/// output_names) as a NamedSystem. InputFileError naming the file for a missing or malformed one.
 control::NamedSystem read_state_space_json(const std::string& path);
 
 /// The same from `cmfm statespace -o model.mat` (MATLAB v5, variables A, B, C, D, input_names,

@@ -2,7 +2,7 @@
 //
 // load_model_file() reads a file (and the files it includes), evaluates the parameters and the
 // arithmetic in numeric fields (muparser), discretises tube paths, and builds a Model. Every
-// error is a ModelFileError whose where() is "file:line:column" of the offending YAML node.
+// error is a InputFileError whose where() is "file:line:column" of the offending YAML node.
 #pragma once
 
 #include <map>
@@ -15,25 +15,6 @@
 #include "cmfm/model.hpp"
 
 namespace cmfm {
-
-/// A place in a model file; line and column are 1-based.
-struct SourceLocation {
-  std::string file;
-  int line = 0;
-  int column = 0;
-  std::string str() const;  ///< "file:line:column"
-};
-
-/// Bad input in a model file: where() is "file:line:column".
-class ModelFileError : public InputError {
- public:
-  ModelFileError(const SourceLocation& location, const std::string& problem, const std::string& fix)
-      : InputError(location.str(), problem, fix), location_(location) {}
-  const SourceLocation& location() const noexcept { return location_; }
-
- private:
-  SourceLocation location_;
-};
 
 struct ModelFileWarning {
   SourceLocation location;
@@ -89,7 +70,7 @@ struct ModelFile {
   SourceLocation location_of_node(const std::string& node) const;
 };
 
-/// Loads a model file. Throws ModelFileError (bad syntax, unknown key with "did you mean",
+/// Loads a model file. Throws InputFileError (bad syntax, unknown key with "did you mean",
 /// wrong type, missing reference, bad value, duplicate name, include loop, ...) and, with
 /// options.strict, for any warning.
 ModelFile load_model_file(const std::string& path, const LoadOptions& options = {});

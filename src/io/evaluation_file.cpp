@@ -39,7 +39,7 @@ std::string read_text(const std::string& path) {
   } catch (const IoError&) {
     throw;
   } catch (const InputError& error) {
-    throw ModelFileError({path, 1, 1}, error.problem(), error.fix());
+    throw InputFileError({path, 1, 1}, error.problem(), error.fix());
   }
 }
 
@@ -207,7 +207,7 @@ class EvaluationLoader : private detail::YamlReader {
   double override_value(const std::string& name, const std::string& expression) const {
     try {
       return number({YAML::Node(expression), "--set"}, "parameter '" + name + "'");
-    } catch (const ModelFileError& error) {
+    } catch (const InputFileError& error) {
       throw InputError("--set " + name + "=" + expression, error.problem(), error.fix());
     }
   }
@@ -928,7 +928,7 @@ control::EvaluationResult evaluate_file(const EvaluationFile& file, const Progre
     spec.progress = progress;
     return control::evaluate(spec);
   } catch (const control::StrategyError& error) {
-    throw ModelFileError(location_of(file, error), error.where() + ": " + error.problem(), error.fix());
+    throw InputFileError(location_of(file, error), error.where() + ": " + error.problem(), error.fix());
   } catch (const control::StrategyNumericalError& error) {
     // Not bad input (exit status 1), but said at the strategy it comes from.
     throw NumericalError(location_of(file, error).str(), error.where() + ": " + error.problem(), error.fix());
@@ -967,7 +967,7 @@ const std::array<const char*, 5> kSampleTimeNames = {"dt", "Ts", "sample_time", 
 void refuse_discrete_time(const SourceLocation& where, const std::string& name, double sample_time) {
   if (sample_time == 0.0)
     return;  // python-control's dt = 0: continuous time
-  throw ModelFileError(where,
+  throw InputFileError(where,
                        "the state space has the sample time " + name + " = " +
                            detail::format_number(sample_time) +
                            ": it is a discrete-time (z-domain) model, and cmfm-control evaluates "
@@ -991,7 +991,7 @@ control::NamedSystem state_space_of(const std::string& path, Eigen::MatrixXd a, 
   try {
     control::validate(system, "state space");
   } catch (const InputError& error) {
-    throw ModelFileError({path, 1, 1}, error.problem(), error.fix());
+    throw InputFileError({path, 1, 1}, error.problem(), error.fix());
   }
   return system;
 }
@@ -1076,18 +1076,18 @@ control::NamedSystem read_state_space_json(const std::string& path) {
   PositionedDomParser parser(document);
   if (!nlohmann::json::sax_parse(source, &parser)) {
     const std::string message = parser.error_message.empty() ? "the parser stopped" : parser.error_message;
-    throw ModelFileError(
+    throw InputFileError(
         location_of(path, source, parser.error_position ? parser.error_position - 1 : 0),
         "JSON error: " + message,
         "give a file written by 'cmfm statespace -o model.json' (numbers within the range of a "
         "double, text in UTF-8)");
   }
   if (!document.is_object())
-    throw ModelFileError({path, 1, 1}, "the state-space file is not a JSON object",
+    throw InputFileError({path, 1, 1}, "the state-space file is not a JSON object",
                          "give a file written by 'cmfm statespace -o model.json'");
   const auto matrix = [&](const char* key) {
     if (!document.contains(key) || !document[key].is_array())
-      throw ModelFileError(key_location(path, source, key),
+      throw InputFileError(key_location(path, source, key),
                            std::string("the state-space file has no matrix '") + key + "' (a list of rows)",
                            "give a file written by 'cmfm statespace -o model.json'");
     const auto& rows = document[key];
@@ -1097,13 +1097,13 @@ control::NamedSystem read_state_space_json(const std::string& path) {
     for (Eigen::Index i = 0; i < r; ++i) {
       const auto& row = rows[static_cast<std::size_t>(i)];
       if (!row.is_array() || static_cast<Eigen::Index>(row.size()) != c)
-        throw ModelFileError(key_location(path, source, key),
+        throw InputFileError(key_location(path, source, key),
                              std::string("the matrix '") + key + "' has rows of different lengths (row " +
                                  std::to_string(i + 1) + ")",
                              "give a rectangular matrix as a list of rows");
       for (Eigen::Index j = 0; j < c; ++j) {
         if (!row[static_cast<std::size_t>(j)].is_number())
-          throw ModelFileError(key_location(path, source, key),
+          throw InputFileError(key_location(path, source, key),
                                std::string("the matrix '") + key +
                                    "' has an entry that is not a number (row " + std::to_string(i + 1) +
                                    ", column " + std::to_string(j + 1) + ")",
@@ -1115,13 +1115,13 @@ control::NamedSystem read_state_space_json(const std::string& path) {
   };
   const auto names = [&](const char* key) {
     if (!document.contains(key) || !document[key].is_array())
-      throw ModelFileError(key_location(path, source, key),
+      throw InputFileError(key_location(path, source, key),
                            std::string("the state-space file has no list '") + key + "'",
                            "give a file written by 'cmfm statespace -o model.json'");
     std::vector<std::string> out;
     for (const auto& name : document[key]) {
       if (!name.is_string())
-        throw ModelFileError(key_location(path, source, key),
+        throw InputFileError(key_location(path, source, key),
                              std::string("'") + key + "' has an entry that is not a string",
                              "give the names as strings");
       out.push_back(name.get<std::string>());
@@ -1154,19 +1154,19 @@ control::NamedSystem read_state_space_mat(const std::string& path) {
         return variable;
     }
     if (is_skipped(key)) {
-      throw ModelFileError({path, 1, 1},
+      throw InputFileError({path, 1, 1},
                            std::string("'") + key +
                                "' in the .mat file is not a real matrix, a string or a cell of strings "
                                "(complex, sparse, a struct or more than two dimensions)",
                            "save it as a real dense matrix (or strings for the names)");
     }
-    throw ModelFileError({path, 1, 1}, std::string("the .mat file has no variable '") + key + "'",
+    throw InputFileError({path, 1, 1}, std::string("the .mat file has no variable '") + key + "'",
                          "give a file written by 'cmfm statespace -o model.mat'");
   };
   const auto matrix = [&](const char* key) {
     const auto* value = std::get_if<Eigen::MatrixXd>(&find(key).value);
     if (!value)
-      throw ModelFileError({path, 1, 1}, std::string("'") + key + "' is not a real matrix",
+      throw InputFileError({path, 1, 1}, std::string("'") + key + "' is not a real matrix",
                            "give A, B, C, D as matrices");
     return *value;
   };
@@ -1174,7 +1174,7 @@ control::NamedSystem read_state_space_mat(const std::string& path) {
     // A sample time of any other kind (a cell, a struct, sparse, complex) is not a continuous
     // system's either: refused as one that is not 0.
     if (is_skipped(name)) {
-      throw ModelFileError(
+      throw InputFileError(
           {path, 1, 1},
           std::string("the state space has a sample time '") + name +
               "' that is not a real number (a cell, a struct, sparse or complex): it "
@@ -1194,7 +1194,7 @@ control::NamedSystem read_state_space_mat(const std::string& path) {
       return *list;
     if (const auto* single = std::get_if<std::string>(&value))
       return std::vector<std::string>{*single};
-    throw ModelFileError({path, 1, 1}, std::string("'") + key + "' is not a cell of strings",
+    throw InputFileError({path, 1, 1}, std::string("'") + key + "' is not a cell of strings",
                          "give the names as a cell array of strings");
   };
   return state_space_of(path, matrix("A"), matrix("B"), matrix("C"), matrix("D"), names("input_names"),

@@ -22,10 +22,6 @@
 
 namespace cmfm {
 
-std::string SourceLocation::str() const {
-  return file + ":" + std::to_string(line) + ":" + std::to_string(column);
-}
-
 SourceLocation ModelFile::location_of_node(const std::string& node) const {
   const auto it = node_locations.find(node);
   if (it != node_locations.end())
@@ -62,7 +58,7 @@ class Loader : private detail::YamlReader {
   void warn(const Located& value, const std::string& message) { warn(where(value), message); }
   void warn(const SourceLocation& location, const std::string& message) {
     if (options_.strict)
-      throw ModelFileError(location, message + " (an error with --strict)",
+      throw InputFileError(location, message + " (an error with --strict)",
                            "check the value and its unit (SI: metres, pascals, kilograms)");
     result_.warnings.push_back({location, message});
   }
@@ -148,7 +144,7 @@ void check_utf8_and_quotes(const std::string& text, const std::string& file) {
     for (int k = 1; valid && k < length; ++k)
       valid = (static_cast<unsigned char>(text[i + static_cast<std::size_t>(k)]) >> 6) == 0x2;
     if (!valid) {
-      throw ModelFileError(position_in(text, i, file),
+      throw InputFileError(position_in(text, i, file),
                            "the file is not UTF-8 text (byte " + std::to_string(c) + ")",
                            "save the file as UTF-8");
     }
@@ -189,7 +185,7 @@ void check_utf8_and_quotes(const std::string& text, const std::string& file) {
       previous = c;
   }
   if (quote) {
-    throw ModelFileError(position_in(text, opened, file),
+    throw InputFileError(position_in(text, opened, file),
                          std::string("YAML syntax error: the ") + (quote == '"' ? "double" : "single") +
                              " quote opened here is never closed",
                          "close the quoted text on the same line");
@@ -202,7 +198,7 @@ YAML::Node Loader::parse(const std::string& source, const std::string& file) con
   for (std::size_t i = 0; i < text.size(); ++i) {
     const unsigned char c = static_cast<unsigned char>(text[i]);
     if (c == 0 || (c < 0x20 && c != '\n' && c != '\t')) {
-      throw ModelFileError(position_in(text, i, file),
+      throw InputFileError(position_in(text, i, file),
                            "the file contains a binary control character (byte " + std::to_string(c) + ")",
                            "give a YAML text file (UTF-8)");
     }
@@ -218,7 +214,7 @@ std::string read_file(const std::string& path, const SourceLocation& from, std::
   } catch (const IoError& error) {
     throw IoError(from.str(), error.problem(), error.fix());
   } catch (const InputError& error) {
-    throw ModelFileError(from, error.problem(), error.fix());
+    throw InputFileError(from, error.problem(), error.fix());
   }
 }
 
@@ -758,7 +754,7 @@ void Loader::build_tubes() {
       try {
         return discretise(to_split, name, clearance);
       } catch (const TubePathError& error) {
-        throw ModelFileError(where({corners.node[error.point()], value.file}),
+        throw InputFileError(where({corners.node[error.point()], value.file}),
                              error.where() + ": " + error.problem(), error.fix());
       }
     };
@@ -1280,7 +1276,7 @@ void Loader::build_damping_and_operating_point() {
     const auto& fluids = result_.model.fluids();
     for (const Fluid& fluid : fluids) {
       if (fluid.pressure != fluids.front().pressure) {
-        throw ModelFileError(result_.location_of_node(""),
+        throw InputFileError(result_.location_of_node(""),
                              "fluids '" + fluids.front().name + "' and '" + fluid.name +
                                  "' have different pressures and the operating point gives none",
                              "give operating_point: {pressure: ...}; the pressure matrix Np is per pascal of "
@@ -1290,7 +1286,7 @@ void Loader::build_damping_and_operating_point() {
     result_.operating_point.pressure = fluids.front().pressure;
   }
   if (result_.modal_damping.quality_factor && result_.modal_damping.damping_ratio) {
-    throw ModelFileError(result_.location_of_node(""),
+    throw InputFileError(result_.location_of_node(""),
                          "modal damping gives both Q and zeta (in different files)", "keep one of them");
   }
 }
@@ -1315,7 +1311,7 @@ ModelFile Loader::load(const std::string& text, const std::string& file) {
   build_transducers();
   build_damping_and_operating_point();
   if (result_.model.nodes().empty()) {
-    throw ModelFileError({file, 1, 1}, "the model has no nodes", "define nodes, elements or tube paths");
+    throw InputFileError({file, 1, 1}, "the model has no nodes", "define nodes, elements or tube paths");
   }
   return std::move(result_);
 }
@@ -1324,7 +1320,7 @@ ModelFile Loader::load(const std::string& text, const std::string& file) {
 
 ModelFile parse_model_text(const std::string& text, const std::string& name, const LoadOptions& options) {
   if (text.size() > options.max_file_size) {
-    throw ModelFileError(
+    throw InputFileError(
         {name, 1, 1},
         "the model text is " + std::to_string(text.size()) + " bytes, more than the limit of " +
             std::to_string(options.max_file_size),

@@ -1,5 +1,5 @@
 // Private: reading YAML input files with schema checks, "did you mean" suggestions, numbers as
-// muparser expressions of named parameters, and errors at file:line:column (ModelFileError).
+// muparser expressions of named parameters, and errors at file:line:column (InputFileError).
 // Shared by the model-file loader and the control-evaluation loader.
 #pragma once
 
@@ -76,7 +76,7 @@ inline YAML::Node load_one_document(const std::string& text, const std::string& 
     const bool blank = first == std::string::npos || line[first] == '#';
     if (is_document_marker(line, "---")) {
       if (content || ended)
-        throw ModelFileError(position_in(text, begin, file),
+        throw InputFileError(position_in(text, begin, file),
                              "the file holds more than one YAML document (a second '---' starts here)",
                              "keep one document per file; a model combines files with 'include:'");
       const std::size_t rest = line.find_first_not_of(" \t", 3);
@@ -84,7 +84,7 @@ inline YAML::Node load_one_document(const std::string& text, const std::string& 
     } else if (is_document_marker(line, "...")) {
       ended = content = true;
     } else if (!blank && ended) {
-      throw ModelFileError(position_in(text, begin + first, file),
+      throw InputFileError(position_in(text, begin + first, file),
                            "content after the document end marker '...' (YAML would drop it silently)",
                            "remove the '...' line, or the text after it");
     } else if (!blank && line[0] != '%') {
@@ -98,11 +98,11 @@ inline YAML::Node load_one_document(const std::string& text, const std::string& 
   try {
     document = YAML::Load(text);
   } catch (const YAML::ParserException& error) {
-    throw ModelFileError(
+    throw InputFileError(
         {file, error.mark.line + 1, error.mark.column + 1}, "YAML syntax error: " + error.msg,
         "fix the syntax (indentation with spaces, 'key: value', lists in [ ] or '- ' lines)");
   } catch (const YAML::Exception& error) {
-    throw ModelFileError({file, std::max(1, error.mark.line + 1), std::max(1, error.mark.column + 1)},
+    throw InputFileError({file, std::max(1, error.mark.line + 1), std::max(1, error.mark.column + 1)},
                          "YAML error: " + error.msg, "fix the syntax");
   }
   if (!document.IsDefined() || document.IsNull()) {
@@ -113,7 +113,7 @@ inline YAML::Node load_one_document(const std::string& text, const std::string& 
       blank = first == std::string::npos || line[first] == '#' || is_document_marker(line, "---") ||
               is_document_marker(line, "...");
     }
-    throw ModelFileError({file, 1, 1}, blank ? "the file is empty" : "the file's YAML is a null value",
+    throw InputFileError({file, 1, 1}, blank ? "the file is empty" : "the file's YAML is a null value",
                          start_hint);
   }
   return document;
@@ -159,17 +159,17 @@ class YamlReader {
     return {value.file, mark.line + 1, mark.column + 1};
   }
   [[noreturn]] void fail(const Located& value, const std::string& problem, const std::string& fix) const {
-    throw ModelFileError(where(value), problem, fix);
+    throw InputFileError(where(value), problem, fix);
   }
   // Runs a library call and gives any InputError it throws the location of `value`.
   template <class Call>
   auto at(const Located& value, Call&& call) -> decltype(call()) {
     try {
       return call();
-    } catch (const ModelFileError&) {
+    } catch (const InputFileError&) {
       throw;
     } catch (const InputError& error) {
-      throw ModelFileError(
+      throw InputFileError(
           where(value), (error.where().empty() ? "" : error.where() + ": ") + error.problem(), error.fix());
     }
   }
