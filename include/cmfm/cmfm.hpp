@@ -17,6 +17,7 @@
 #include "cmfm/modal.hpp"
 #include "cmfm/model.hpp"
 #include "cmfm/model_file.hpp"
+#include "cmfm/operating_conditions.hpp"
 #include "cmfm/phase_difference.hpp"
 #include "cmfm/progress.hpp"
 #include "cmfm/reduced_model.hpp"

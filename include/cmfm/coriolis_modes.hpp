@@ -22,15 +22,11 @@
 
 #include "cmfm/assembly.hpp"
 #include "cmfm/constants.hpp"
+#include "cmfm/operating_conditions.hpp"
 #include "cmfm/progress.hpp"
 #include "cmfm/reduced_model.hpp"
 
 namespace cmfm {
-
-struct OperatingConditions {
-  double mass_flow = 0.0;  ///< Phi [kg/s]
-  double pressure = 0.0;   ///< p [Pa]
-};
 
 struct CoriolisModeOptions {
   int count = 6;  ///< modes wanted (each a pair s, conj(s); the one with omega >= 0 is kept)

@@ -13,6 +13,7 @@
 #include "cmfm/assembly.hpp"
 #include "cmfm/error.hpp"
 #include "cmfm/model.hpp"
+#include "cmfm/operating_conditions.hpp"
 
 namespace cmfm {
 
@@ -43,11 +44,6 @@ struct LoadOptions {
 };
 
 /// Operating point of the meter: mass flow [kg/s] and gauge pressure [Pa].
-struct OperatingPoint {
-  double mass_flow = 0;
-  double pressure = 0;
-};
-
 /// Modal damping for reduced models: a quality factor Q per mode (zeta = 1 / (2 Q)).
 struct ModalDamping {
   std::optional<double> quality_factor;
@@ -57,7 +53,7 @@ struct ModalDamping {
 /// A model file, loaded.
 struct ModelFile {
   Model model;
-  OperatingPoint operating_point;
+  OperatingConditions operating_point;
   ModalDamping modal_damping;
   AssemblyOptions assembly;                              ///< fluid_forces: combined | conventional
   std::map<std::string, double> parameters;              ///< final parameter values
