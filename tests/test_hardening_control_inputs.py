@@ -135,10 +135,11 @@ def test_json_that_is_not_a_state_space_is_refused_with_its_position(cmfm_contro
 def test_a_json_state_space_whose_matrices_do_not_fit_the_names_is_refused(cmfm_control, tmp_path):
     (tmp_path / "plant.json").write_text(stage_json(input_names=["a0", "extra"]))
     result = run(cmfm_control, evaluation(tmp_path, "plant.json"), expect=2)
-    assert "different number of input or output names" in result.stderr
+    # At the key of the list or matrix whose size does not fit (test_hardening_state_space_sizes.py).
+    assert "2 input names for the 1 columns of B" in result.stderr
     (tmp_path / "plant.json").write_text(stage_json(B=[[0.0], [-1.0], [2.0]]))
     result = run(cmfm_control, evaluation(tmp_path, "plant.json"), expect=2)
-    assert "matrix dimensions do not fit" in result.stderr
+    assert "B is 3 x 1 but A has 2 states" in result.stderr
 
 
 def test_a_json_state_space_with_a_bad_entry_names_its_key_position(cmfm_control, tmp_path):

@@ -1138,8 +1138,40 @@ control::NamedSystem read_state_space_json(const std::string& path) {
                                              : 1.0);
     }
   }
-  return state_space_of(path, matrix("A"), matrix("B"), matrix("C"), matrix("D"), names("input_names"),
-                        names("output_names"));
+  Eigen::MatrixXd a = matrix("A"), b = matrix("B"), c = matrix("C"), d = matrix("D");
+  std::vector<std::string> inputs = names("input_names"), outputs = names("output_names");
+  // A size that does not fit, at the key of the matrix or list that has it (A n x n first; B, C,
+  // D and the names against A and each other).
+  const auto size_of = [](const Eigen::MatrixXd& m) {
+    return std::to_string(m.rows()) + " x " + std::to_string(m.cols());
+  };
+  const auto blame = [&](const char* key, const std::string& problem, const std::string& fix) {
+    throw InputFileError(key_location(path, source, key), problem, fix);
+  };
+  const Eigen::Index n = a.rows();
+  if (a.cols() != n)
+    blame("A", "A is " + size_of(a) + ", not square", "give A as n x n (n states)");
+  if (n > 0 && b.rows() != n)
+    blame("B", "B is " + size_of(b) + " but A has " + std::to_string(n) + " states", "give B as n x inputs");
+  if (n > 0 && c.cols() != n)
+    blame("C", "C is " + size_of(c) + " but A has " + std::to_string(n) + " states", "give C as outputs x n");
+  if (n > 0 && b.cols() != static_cast<Eigen::Index>(inputs.size()))
+    blame(
+        "input_names",
+        std::to_string(inputs.size()) + " input names for the " + std::to_string(b.cols()) + " columns of B",
+        "give one name per input");
+  if (n > 0 && c.rows() != static_cast<Eigen::Index>(outputs.size()))
+    blame("output_names",
+          std::to_string(outputs.size()) + " output names for the " + std::to_string(c.rows()) + " rows of C",
+          "give one name per output");
+  if (d.size() > 0 && (d.rows() != static_cast<Eigen::Index>(outputs.size()) ||
+                       d.cols() != static_cast<Eigen::Index>(inputs.size())))
+    blame("D",
+          "D is " + size_of(d) + " but there are " + std::to_string(outputs.size()) + " outputs and " +
+              std::to_string(inputs.size()) + " inputs",
+          "give D as outputs x inputs");
+  return state_space_of(path, std::move(a), std::move(b), std::move(c), std::move(d), std::move(inputs),
+                        std::move(outputs));
 }
 
 control::NamedSystem read_state_space_mat(const std::string& path) {
