@@ -6,6 +6,12 @@ import os
 
 import pytest
 
+# The programs print progress lines on a non-terminal stderr once a stage has run 5 s; under the
+# sanitizers a run of an example can take that long, and many tests expect an empty stderr. A long
+# interval keeps them independent of the machine's speed (test_hardening_progress.py tests the
+# lines themselves with its own intervals).
+os.environ.setdefault("CMFM_PROGRESS_SECONDS", "1000")
+
 
 def pytest_addoption(parser):
     parser.addoption("--cmfm", action="store", default=None, help="path of the cmfm executable (default: $CMFM_BIN)")

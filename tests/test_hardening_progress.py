@@ -1,8 +1,9 @@
 """Progress of long jobs when stderr is not a terminal (issue 13, section 3: a job that does not end
 within 20 s must report progress). A harness or a log sees plain lines once a stage has run for
 5 s, then every 5 s; CMFM_PROGRESS_SECONDS sets the interval, and 0 shows every step, so that a
-short example can stand in for a long job here. Without it a short run leaves stderr empty
-(test_cli.py checks that)."""
+short example can stand in for a long job here. A run shorter than the interval leaves stderr empty
+(conftest.py sets a long interval for every suite, so that runs slowed by the sanitizers keep their
+stderr as the tests expect)."""
 import os
 import subprocess
 from pathlib import Path
@@ -11,11 +12,11 @@ ROOT = Path(__file__).resolve().parent.parent
 EXAMPLE = ROOT / "examples" / "window_cmfm.yaml"
 
 
-def run(cmfm, *args, seconds=None):
+def run(cmfm, *args, seconds="1000"):
+    """Runs with the progress interval `seconds` (1000: a run of the examples is short against it,
+    also under the sanitizers, where an evaluation takes more than the default 5 s)."""
     environment = dict(os.environ)
-    environment.pop("CMFM_PROGRESS_SECONDS", None)
-    if seconds is not None:
-        environment["CMFM_PROGRESS_SECONDS"] = seconds
+    environment["CMFM_PROGRESS_SECONDS"] = seconds
     return subprocess.run([cmfm, *args], capture_output=True, text=True, timeout=120, env=environment)
 
 
@@ -34,6 +35,7 @@ def test_a_long_stage_reports_plain_progress_lines(cmfm):
 
 
 def test_an_unreadable_interval_is_the_default(cmfm):
+    # The default is 5 s: `cmfm check` of the example takes far less (also under the sanitizers).
     result = run(cmfm, "check", str(EXAMPLE), seconds="soon")
     assert result.returncode == 0 and result.stderr == "", result.stderr
 
