@@ -5,6 +5,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <utility>
 
 #include "../format.hpp"
 #include "cmfm/control/blocks.hpp"
@@ -18,7 +19,7 @@ namespace {
 using Complex = std::complex<double>;
 
 // The evaluation's grid is refined at every resonance: many frequencies.
-constexpr std::size_t kManyFrequencies = std::numeric_limits<std::size_t>::max();
+constexpr std::size_t kManyFrequencies = FrequencyResponse::kManyFrequencies;
 
 // A strategy with its loops closed: the continuous system (decomposed once for its poles and all
 // its frequency responses) and the discrete feed-forward paths.
@@ -36,6 +37,13 @@ std::vector<Complex> basis_response(const std::vector<TransferFunction>& basis,
   return feedforward_response(
       basis, Eigen::Map<const Eigen::VectorXd>(weights.data(), static_cast<Eigen::Index>(weights.size())),
       frequencies_hz);
+}
+
+// The strategy's own region of interest [Hz], or the evaluation's when it has none.
+std::pair<double, double> region_of_interest(const EvaluationSpec& spec, const StrategySpec& strategy) {
+  if (strategy.roi_high_hz > strategy.roi_low_hz)
+    return {strategy.roi_low_hz, strategy.roi_high_hz};
+  return {spec.roi_low_hz, spec.roi_high_hz};
 }
 
 // Where every value of a response is computed to its full precision (FrequencyResponse::channel):
@@ -273,11 +281,10 @@ EvaluationResult evaluate(const EvaluationSpec& spec) {
     if (out.stability == Stability::unstable)
       continue;  // no transmissibility, no attenuation: the loop is unstable
     const StrategySpec& strategy = spec.strategies[s];
-    const bool own_roi = strategy.roi_high_hz > strategy.roi_low_hz;
+    const auto [roi_low, roi_high] = region_of_interest(spec, strategy);
     // The grid points next to the actuation frequency too: attenuation() interpolates between them.
-    const PreciseBand precise{
-        std::min(own_roi ? strategy.roi_low_hz : spec.roi_low_hz, 0.99 * strategy.actuation_hz),
-        std::max(own_roi ? strategy.roi_high_hz : spec.roi_high_hz, 1.01 * strategy.actuation_hz)};
+    const PreciseBand precise{std::min(roi_low, 0.99 * strategy.actuation_hz),
+                              std::max(roi_high, 1.01 * strategy.actuation_hz)};
     in_strategy(s, StrategyPart::strategy, 0, "strategy '" + out.name + "'", [&] {
       out.transmissibility = transmissibility(closed[s], spec.input, spec.output, grid, precise);
     });
@@ -292,9 +299,7 @@ EvaluationResult evaluate(const EvaluationSpec& spec) {
     if (out.stability == Stability::unstable)
       continue;
     in_strategy(s, StrategyPart::strategy, 0, "strategy '" + out.name + "'", [&] {
-      const bool own_roi = strategy.roi_high_hz > strategy.roi_low_hz;
-      const double roi_low = own_roi ? strategy.roi_low_hz : spec.roi_low_hz;
-      const double roi_high = own_roi ? strategy.roi_high_hz : spec.roi_high_hz;
+      const auto [roi_low, roi_high] = region_of_interest(spec, strategy);
       if (strategy.reference == unity_reference) {
         out.attenuation =
             attenuation(grid, out.transmissibility, Eigen::VectorXcd::Ones(out.transmissibility.size()),

@@ -441,7 +441,7 @@ StabilityMargins margins_of(const StateSpaceModel& loop, const MarginOptions& op
   double smallest = std::numeric_limits<double>::infinity(), largest = 0.0;
   // One decomposition for the poles, the grid and the bisections (a grid of at least 10 points
   // per decade over the poles' range and 6 decades around it: many frequencies).
-  const FrequencyResponse response(loop, std::numeric_limits<std::size_t>::max());
+  const FrequencyResponse response(loop, FrequencyResponse::kManyFrequencies);
   const Eigen::VectorXcd& p = response.poles();
   for (Eigen::Index i = 0; i < p.size(); ++i) {
     if (loop.is_discrete() && p[i] == 0.0)
@@ -470,22 +470,19 @@ StabilityMargins margins_of(const StateSpaceModel& loop, const MarginOptions& op
   const auto imaginary = [&](double f) { return loop_at(f).imag(); };
   const auto log_magnitude = [&](double f) { return std::log(std::abs(loop_at(f))); };
   std::vector<double> grid(static_cast<std::size_t>(points));
-  std::vector<Complex> values(grid.size());
   for (int k = 0; k < points; ++k) {
     grid[static_cast<std::size_t>(k)] =
         f_min * std::pow(f_max / f_min, static_cast<double>(k) / (points - 1));
   }
   // The grid at the modal sum's speed (a value far below round-off stays as it is: such a |L| is
   // not near 1, and its sign changes are checked again by the bisection's precise values).
-  const Eigen::VectorXcd grid_values = response.channel(grid, 0, 0);
-  for (std::size_t k = 0; k < grid.size(); ++k)
-    values[k] = grid_values(static_cast<Eigen::Index>(k));
+  const Eigen::VectorXcd values = response.channel(grid, 0, 0);
 
   StabilityMargins out;
   out.gain_margin = out.gain_margin_db = out.phase_margin_deg = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k + 1 < grid.size(); ++k) {
-    const Complex& here = values[k];
-    const Complex& next = values[k + 1];
+    const Complex here = values(static_cast<Eigen::Index>(k));
+    const Complex next = values(static_cast<Eigen::Index>(k + 1));
     // Phase crossover: Im L changes sign where Re L < 0 (angle L = -180 deg mod 360).
     if ((here.imag() > 0.0) != (next.imag() > 0.0) && (here.real() < 0.0 || next.real() < 0.0)) {
       const double f = bisect_log(imaginary, grid[k], grid[k + 1]);

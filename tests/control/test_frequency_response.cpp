@@ -15,7 +15,7 @@ namespace cmfm::control {
 namespace {
 
 using Complex = std::complex<double>;
-constexpr std::size_t kMany = std::numeric_limits<std::size_t>::max();
+constexpr std::size_t kMany = FrequencyResponse::kManyFrequencies;
 
 // n/2 decoupled modes with frequencies 1 ... 100 Hz and damping 0.1 ... 2 %, mixed by a random
 // orthogonal similarity (so that A is full), with 2 inputs and 3 outputs: G is known in closed

@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 #include <complex>
 #include <cstddef>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -26,6 +27,10 @@ namespace cmfm::control {
 
 class FrequencyResponse {
  public:
+  /// `evaluations` for a grid whose size is not known yet but large (an evaluation's grid refined
+  /// at every resonance, a margin search over decades).
+  static constexpr std::size_t kManyFrequencies = std::numeric_limits<std::size_t>::max();
+
   /// Decomposes `model` (validated) for about `evaluations` frequencies. Throws InputError for an
   /// invalid model.
   FrequencyResponse(const StateSpaceModel& model, std::size_t evaluations);
