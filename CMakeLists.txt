@@ -23,7 +23,7 @@ find_package(Spectra 1.0 REQUIRED)
 find_package(SuiteSparse REQUIRED)   # cmake/FindSuiteSparse.cmake: CHOLMOD and KLU (not UMFPACK)
 find_package(yaml-cpp 0.6 REQUIRED)
 find_package(muparser 2.2 REQUIRED)
-find_package(nlohmann_json 3.10 REQUIRED)   # state-space JSON files read by the evaluation loader
+find_package(nlohmann_json 3.10 REQUIRED)   # the state-space JSON files (control library)
 find_package(PkgConfig REQUIRED)
 # The Python of the tests, the benchmarks and `cmfm-control --plot`: the project's virtual
 # environment .venv/ (scripts/setup.sh) when it is there, so that nobody has to activate it.
@@ -53,11 +53,18 @@ if(CMFM_FUZZ)
 endif()
 
 # The control library (cmfm::control): LTI systems, control blocks, isolation strategies, metrics and
-# vibration spectra. It has no finite-element code, so that tools which only evaluate controllers on
-# exported state-space models link it alone; cmfm links it publicly.
+# vibration spectra, and the files of the control side: the state-space file both programs share,
+# the evaluation files, the .mat reader and writer and the atomic file output they use. It has no
+# finite-element code, so that cmfm-control and tools which only evaluate controllers on exported
+# state-space models link it alone (no CHOLMOD, KLU or Spectra); cmfm links it publicly.
 add_library(cmfm_control
   src/error.cpp
   src/input_file.cpp
+  src/io/atomic_write.cpp
+  src/io/mat_file.cpp
+  src/io/mat_reader.cpp
+  src/io/state_space_file.cpp
+  src/io/evaluation_file.cpp
   src/control/lti.cpp
   src/control/frequency_response.cpp
   src/control/blocks.cpp
@@ -90,7 +97,8 @@ target_include_directories(cmfm_control PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_options(cmfm_control PRIVATE ${cmfm_warnings})
-target_link_libraries(cmfm_control PUBLIC Eigen3::Eigen)
+target_link_libraries(cmfm_control PUBLIC Eigen3::Eigen
+  PRIVATE yaml-cpp muparser::muparser nlohmann_json::nlohmann_json PkgConfig::MATIO ZLIB::ZLIB)
 set_target_properties(cmfm_control PROPERTIES EXPORT_NAME control VERSION ${PROJECT_VERSION} SOVERSION 0
   POSITION_INDEPENDENT_CODE ON)
 
@@ -112,13 +120,9 @@ add_library(cmfm
   src/modal/flow_sweep.cpp
   src/modal/stability.cpp
   src/modal/state_space.cpp
-  src/io/atomic_write.cpp
-  src/io/mat_file.cpp
-  src/io/mat_reader.cpp
   src/io/matrix_market.cpp
   src/io/tube_path.cpp
   src/io/model_file.cpp
-  src/io/evaluation_file.cpp
 )
 add_library(cmfm::cmfm ALIAS cmfm)
 target_include_directories(cmfm PUBLIC
@@ -126,7 +130,7 @@ target_include_directories(cmfm PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_options(cmfm PRIVATE ${cmfm_warnings})
 target_link_libraries(cmfm PUBLIC cmfm_control Eigen3::Eigen
-  PRIVATE Spectra::Spectra SuiteSparse::SuiteSparse yaml-cpp muparser::muparser nlohmann_json::nlohmann_json PkgConfig::MATIO ZLIB::ZLIB)
+  PRIVATE Spectra::Spectra SuiteSparse::SuiteSparse yaml-cpp muparser::muparser)
 set_target_properties(cmfm PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 POSITION_INDEPENDENT_CODE ON)
 
 # Install and package config so that consumers can write find_package(cmfm) and link cmfm::cmfm.

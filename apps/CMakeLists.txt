@@ -13,7 +13,8 @@ install(TARGETS cmfm_app RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 find_package(Python3 COMPONENTS Interpreter QUIET)
 add_executable(cmfm_control_app cmfm_control.cpp)
 set_target_properties(cmfm_control_app PROPERTIES OUTPUT_NAME cmfm-control)
-target_link_libraries(cmfm_control_app PRIVATE cmfm::cmfm CLI11::CLI11 nlohmann_json::nlohmann_json)
+# The control library only: cmfm-control links no finite-element code (no CHOLMOD, KLU, Spectra).
+target_link_libraries(cmfm_control_app PRIVATE cmfm::control CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(cmfm_control_app PRIVATE ${cmfm_warnings})
 target_compile_definitions(cmfm_control_app PRIVATE
   CMFM_SOURCE_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/plot_curves.py"

@@ -32,7 +32,6 @@
 #include "cmfm/atomic_file.hpp"
 #include "cmfm/error.hpp"
 #include "cmfm/evaluation_file.hpp"
-#include "cmfm/model_file.hpp"
 #include "output.hpp"
 #include "progress_display.hpp"
 

@@ -97,6 +97,19 @@ nlohmann::json stability_json(const StabilityReport& report) {
           {"unstable_eigenvalues", unstable_eigenvalues_json(report.stability.unstable)}};
 }
 
+cmfm::control::StabilityRecord stability_record(const StabilityReport& report) {
+  cmfm::control::StabilityRecord out;
+  out.stable = report.stability.stable;
+  out.checked = report.checked;
+  out.eigenvalues_checked = report.stability.eigenvalue_count;
+  out.max_growth_rate_1_s = report.stability.max_growth_rate;
+  out.stiffness_positive_definite = report.stiffness_positive_definite;
+  out.divergence_outside_basis = report.divergence_outside_basis;
+  for (const cmfm::UnstableEigenvalue& eigenvalue : report.stability.unstable)
+    out.unstable_eigenvalues.push_back(eigenvalue.eigenvalue);
+  return out;
+}
+
 void print_stability(const StabilityReport& report) {
   const cmfm::Stability& s = report.stability;
   if (s.stable) {

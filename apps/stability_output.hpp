@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
+#include "cmfm/control/state_space_file.hpp"
 
 namespace cli {
 
@@ -39,6 +40,8 @@ nlohmann::json unstable_eigenvalues_json(const std::vector<cmfm::UnstableEigenva
 /// {"stable", "stiffness_positive_definite", "divergence_outside_basis", "checked",
 ///  "max_growth_rate_1_s", "eigenvalues_checked", "unstable_eigenvalues"}.
 nlohmann::json stability_json(const StabilityReport& report);
+/// The report as the state-space file carries it.
+cmfm::control::StabilityRecord stability_record(const StabilityReport& report);
 /// "stability: ..." lines on stdout.
 void print_stability(const StabilityReport& report);
 /// Under --strict, throws NumericalError (exit status 1) when the point is unstable.

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
@@ -155,62 +156,35 @@ int run_statespace(const Common& common, const StateSpaceArgs& args) {
   check_names(s, "--inputs " + args.inputs, "--outputs " + args.outputs);
   s.options.static_correction = args.static_correction;
   s.options.coriolis_mode = args.coriolis_mode - 1;
-  progress.stage("building the state space");
-  const cmfm::StateSpace model = cmfm::state_space(s.file.model, s.system, s.reduced.model, s.options);
-  const StabilityReport stability =
-      assess_state_matrix(s.system, s.reduced.model, model.a, {s.options.mass_flow, s.options.pressure},
-                          "eigenvalues of the state matrix A on " + basis_description(s));
-  require_stability(common, stability);
-  const Eigen::Vector3d& r = model.reference_point;
-  const json document{
-      {"model", common.model_path},
-      {"description",
-       "x' = A x + B u, y = C x + D u, x = [z; z'] on mass-normalised modes (cmfm statespace)"},
-      {"A", matrix_json(model.a)},
-      {"B", matrix_json(model.b)},
-      {"C", matrix_json(model.c)},
-      {"D", matrix_json(model.d)},
-      {"state_names", model.state_names},
-      {"input_names", model.input_names},
-      {"input_units", model.input_units},
-      {"output_names", model.output_names},
-      {"output_units", model.output_units},
-      {"mass_flow_kg_s", model.mass_flow},
-      {"pressure_pa", model.pressure},
-      {"fluid_density_kg_m3", s.file.model.fluids().empty() ? 0.0 : s.file.model.fluids().front().density},
-      {"modal_frequencies_hz",
-       std::vector<double>(model.frequencies_hz.data(),
-                           model.frequencies_hz.data() + model.frequencies_hz.size())},
-      {"reference_point_m", {r.x(), r.y(), r.z()}},
-      {"damping", s.damping},
-      {"static_correction", args.static_correction},
-      {"stable", stability.stability.stable},
-      {"stability", stability_json(stability)}};
-  progress.stage("writing " + args.file);
-  if (!ends_with(args.file, ".mat")) {
-    write_output(args.file, json_text(document) + "\n");
-  } else {
-    const double density = s.file.model.fluids().empty() ? 0.0 : s.file.model.fluids().front().density;
-    std::vector<cmfm::MatVariable> variables{
-        {"A", model.a},
-        {"B", model.b},
-        {"C", model.c},
-        {"D", model.d},
-        {"state_names", model.state_names},
-        {"input_names", model.input_names},
-        {"input_units", model.input_units},
-        {"output_names", model.output_names},
-        {"output_units", model.output_units},
-        {"mass_flow", Eigen::MatrixXd::Constant(1, 1, model.mass_flow)},
-        {"pressure", Eigen::MatrixXd::Constant(1, 1, model.pressure)},
-        {"fluid_density", Eigen::MatrixXd::Constant(1, 1, density)},
-        {"modal_frequencies_hz", Eigen::MatrixXd(model.frequencies_hz)},
-        {"reference_point", Eigen::MatrixXd(r)},
-        {"damping", s.damping},
-        {"stable", Eigen::MatrixXd::Constant(1, 1, stability.stability.stable)},
-        {"model", common.model_path}};
-    cmfm::write_mat_file(args.file, variables);
+  // The Coriolis input is the force pattern of one basis vector's modal velocity: which one is the
+  // user's choice (the actuation mode), never a default.
+  const bool coriolis_input =
+      std::find(s.options.inputs.begin(), s.options.inputs.end(), "coriolis") != s.options.inputs.end();
+  const int basis_size = static_cast<int>(s.reduced.model.size());
+  if (coriolis_input && (args.coriolis_mode < 1 || args.coriolis_mode > basis_size)) {
+    throw cmfm::InputError(args.coriolis_mode == 0 ? std::string("--inputs coriolis")
+                                                   : "--coriolis-mode " + std::to_string(args.coriolis_mode),
+                           args.coriolis_mode == 0
+                               ? "needs the basis vector whose modal velocity makes the force"
+                               : "is not a vector of the basis",
+                           "give --coriolis-mode N, N from 1 to " + std::to_string(basis_size) +
+                               " (the actuation mode, usually)");
   }
+  progress.stage("building the state space");
+  cmfm::StateSpace model = cmfm::state_space(s.file.model, s.system, s.reduced.model, s.options);
+  const StabilityReport stability = assess_state_matrix(
+      s.system, s.reduced.model, model.system.model.A, {s.options.mass_flow, s.options.pressure},
+      "eigenvalues of the state matrix A on " + basis_description(s));
+  require_stability(common, stability);
+  model.damping = s.damping;
+  model.model = common.model_path;
+  model.description += " (cmfm statespace)";
+  model.stability = stability_record(stability);
+  progress.stage("writing " + args.file);
+  if (is_standard_output(args.file))
+    write_standard_output(cmfm::control::state_space_json_text(model));
+  else
+    cmfm::control::write_state_space(args.file, model);
   if (!args.matrices.empty())
     cmfm::export_matrix_market(s.system, args.matrices);
   progress.stage("done");
@@ -218,10 +192,10 @@ int run_statespace(const Common& common, const StateSpaceArgs& args) {
     return 0;
   const json summary{{"model", common.model_path},
                      {"file", args.file},
-                     {"states", model.a.rows()},
-                     {"inputs", model.input_names},
-                     {"outputs", model.output_names},
-                     {"mass_flow_kg_s", model.mass_flow},
+                     {"states", model.system.model.states()},
+                     {"inputs", model.system.input_names},
+                     {"outputs", model.system.output_names},
+                     {"mass_flow_kg_s", model.mass_flow_kg_s},
                      {"damping", s.damping},
                      {"stable", stability.stability.stable},
                      {"stability", stability_json(stability)}};
@@ -229,9 +203,9 @@ int run_statespace(const Common& common, const StateSpaceArgs& args) {
     std::cout << json_text(summary) << "\n";
   } else {
     std::printf("%s: wrote %s: %ld states, inputs %s, outputs %s, mass flow %.6g kg/s, damping %s\n",
-                common.model_path.c_str(), args.file.c_str(), static_cast<long>(model.a.rows()),
+                common.model_path.c_str(), args.file.c_str(), static_cast<long>(model.system.model.states()),
                 json_text(summary["inputs"], -1).c_str(), json_text(summary["outputs"], -1).c_str(),
-                model.mass_flow, s.damping.c_str());
+                model.mass_flow_kg_s, s.damping.c_str());
     print_stability(stability);
   }
   return 0;
@@ -261,9 +235,9 @@ int run_frf(const Common& common, const FrfArgs& args) {
   if (args.method != "full") {
     progress.stage("reduced frequency response");
     const cmfm::StateSpace model = cmfm::state_space(s.file.model, s.system, s.reduced.model, s.options);
-    stability =
-        assess_state_matrix(s.system, s.reduced.model, model.a, {s.options.mass_flow, s.options.pressure},
-                            "eigenvalues of the reduced model's A on " + basis_description(s));
+    stability = assess_state_matrix(s.system, s.reduced.model, model.system.model.A,
+                                    {s.options.mass_flow, s.options.pressure},
+                                    "eigenvalues of the reduced model's A on " + basis_description(s));
     require_stability(common, *stability);
     reduced = cmfm::frequency_response(model, frequencies);
   } else {

@@ -72,8 +72,7 @@ int main(int argc, char** argv) {
   const std::vector<Eigen::MatrixXcd> response = cmfm::frequency_response(corrected, frequencies);
   const double frf_s = seconds_since(start);
   if (!mat_file.empty()) {
-    cmfm::write_mat_file(mat_file,
-                         {{"A", corrected.a}, {"B", corrected.b}, {"C", corrected.c}, {"D", corrected.d}});
+    cmfm::control::write_state_space(mat_file, corrected);
     // The first and last response, for the comparison script.
     Eigen::MatrixXd sample(2, 4);
     sample << response.front()(0, 2).real(), response.front()(0, 2).imag(), response.back()(0, 2).real(),
@@ -85,7 +84,8 @@ int main(int argc, char** argv) {
       "{\"dofs\": %zu, \"modes\": %d, \"undamped_s\": %.3f, \"state_space_s\": %.3f, "
       "\"state_space_with_static_correction_s\": %.3f, \"states\": %ld, \"frf_2x6_1e4_frequencies_s\": %.4f, "
       "\"plain_states\": %ld}\n",
-      system.size(), count, modes_s, state_space_s, corrected_s, static_cast<long>(corrected.a.rows()), frf_s,
-      static_cast<long>(plain.a.rows()));
+      system.size(), count, modes_s, state_space_s, corrected_s,
+      static_cast<long>(corrected.system.model.states()), frf_s,
+      static_cast<long>(plain.system.model.states()));
   return 0;
 }

@@ -27,6 +27,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.cmake)
 # The control library alone (no finite-element code): tests/control/test_*.cpp.
 file(GLOB cmfm_control_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/control/test_*.cpp)
 add_executable(cmfm_control_tests ${cmfm_control_test_sources})
-target_link_libraries(cmfm_control_tests PRIVATE cmfm::control GTest::gtest_main)
+# nlohmann_json: the state-space file test reads the JSON it wrote.
+target_link_libraries(cmfm_control_tests PRIVATE cmfm::control GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_options(cmfm_control_tests PRIVATE ${cmfm_warnings})
 gtest_discover_tests(cmfm_control_tests DISCOVERY_TIMEOUT 60)

@@ -752,7 +752,8 @@ def test_statespace_mat_read_back_by_scipy_matches_cmfm_frf(cmfm, tmp_path):
     a, b, c, d, inputs, outputs, m = state_space_from_mat(path)
     assert a.shape == (40, 40) and b.shape == (40, 7) and c.shape == (2, 40) and d.shape == (2, 7)
     assert inputs == ["M_act", "a0.x", "a0.y", "a0.z", "a0.Rx", "a0.Ry", "a0.Rz"] and outputs == ["y_act", "y_cor"]
-    assert m["mass_flow"][0, 0] == 0 and m["reference_point"].ravel().tolist() == [0, 0, 0]
+    # The same keys as the JSON file (docs/state-space-file.md): units in the names.
+    assert m["mass_flow_kg_s"][0, 0] == 0 and m["reference_point_m"].ravel().tolist() == [0, 0, 0]
     assert m["modal_frequencies_hz"].ravel()[2] == pytest.approx(86.998742, rel=1e-6)
     frequencies = [10.0, 39.0, 86.0, 87.0, 300.0]
     ours = independent_frf(a, b, c, d, frequencies)

@@ -2,8 +2,8 @@
 // files cmfm-control reads as plants.
 //
 // An evaluation file names plants (lumped, modal, or a state-space file written by
-// `cmfm statespace -o model.json`), the strategies built on them, and the metrics. Bad input gets a
-// InputFileError at file:line:column, like a model file.
+// `cmfm statespace -o model.json`, read with control::read_state_space), the strategies built on them, and
+// the metrics. Bad input gets a InputFileError at file:line:column, like a model file.
 #pragma once
 
 #include <map>
@@ -11,7 +11,8 @@
 #include <vector>
 
 #include "cmfm/control/evaluation.hpp"
-#include "cmfm/model_file.hpp"
+#include "cmfm/error.hpp"
+#include "cmfm/progress.hpp"
 
 namespace cmfm {
 
@@ -63,13 +64,5 @@ EvaluationFile load_evaluation_file(const std::string& path,
 /// The same from a text; `name` stands for the file in messages and relative paths.
 EvaluationFile parse_evaluation_text(const std::string& text, const std::string& name,
                                      const std::map<std::string, std::string>& overrides = {});
-
-/// A state space written by `cmfm statespace -o model.json` (A, B, C, D, input_names,
-/// output_names) as a NamedSystem. InputFileError naming the file for a missing or malformed one.
-control::NamedSystem read_state_space_json(const std::string& path);
-
-/// The same from `cmfm statespace -o model.mat` (MATLAB v5, variables A, B, C, D, input_names,
-/// output_names); an evaluation file's state_space: ending in .mat is read this way.
-control::NamedSystem read_state_space_mat(const std::string& path);
 
 }  // namespace cmfm

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "cmfm/assembly.hpp"
+#include "cmfm/control/state_space_file.hpp"
 #include "cmfm/model.hpp"
 #include "cmfm/reduced_model.hpp"
 #include "cmfm/transducer_matrices.hpp"
@@ -49,17 +50,13 @@ struct StateSpaceOptions {
   std::optional<Eigen::Vector3d> reference_point;
 };
 
-struct StateSpace {
-  Eigen::MatrixXd a, b, c, d;
-  std::vector<std::string> state_names;  ///< "z1" ... "zm", "dz1" ... "dzm"
-  std::vector<std::string> input_names;
-  std::vector<std::string> input_units;  ///< "N", "m/s^2", "rad/s^2", ...
-  std::vector<std::string> output_names;
-  std::vector<std::string> output_units;  ///< "m", "m/s^2", "1" (modal)
-  double mass_flow = 0.0, pressure = 0.0;
-  Eigen::VectorXd frequencies_hz;  ///< sqrt(K_red,ii) / 2 pi of the basis vectors
-  Eigen::Vector3d reference_point = Eigen::Vector3d::Zero();
-};
+/// The state space is the control library's, the type of the shared state-space file: one type
+/// from the FE model to cmfm-control. state_space() fills its matrices and signal names (system),
+/// the units, the state names "z1" ... "zm", "dz1" ... "dzm", the operating point, the basis
+/// frequencies (modal_frequencies_hz), the casing reference point, the damping and whether the
+/// static correction is in D; the caller adds the model file, a description and a stability record
+/// if it has them. `.system` is the control::NamedSystem that the loops and strategies take.
+using StateSpace = control::StateSpaceFile;
 
 /// Builds the state space. Throws InputError for an unknown input or output name (with a
 /// suggestion), an empty list, a bad damping ratio or coriolis_mode; NumericalError when the

@@ -5,6 +5,7 @@
 
 #include <muParser.h>
 #include <yaml-cpp/yaml.h>
+#include <Eigen/Core>
 
 #include <algorithm>
 #include <cctype>
@@ -16,7 +17,7 @@
 #include <vector>
 
 #include "../suggestion.hpp"
-#include "cmfm/model_file.hpp"
+#include "cmfm/error.hpp"
 
 namespace cmfm::detail {
 
@@ -328,7 +329,7 @@ class YamlReader {
     return static_cast<int>(v);
   }
 
-  Vector3 vector3(const Located& value, const std::string& what) const {
+  Eigen::Vector3d vector3(const Located& value, const std::string& what) const {
     if (!value.node.IsSequence() || value.node.size() != 3)
       fail(value, what + " must be a list of three numbers", "write it as [x, y, z] in metres");
     return {number({value.node[0], value.file}, what + " x"),

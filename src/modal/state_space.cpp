@@ -6,6 +6,7 @@
 #include <complex>
 
 #include "../format.hpp"
+#include "cmfm/constants.hpp"
 #include "cmfm/control/frequency_response.hpp"
 #include "cmfm/elements.hpp"
 #include "cmfm/error.hpp"
@@ -15,6 +16,10 @@ namespace cmfm {
 const char* const kCasingInputs[6] = {"a0.x", "a0.y", "a0.z", "a0.Rx", "a0.Ry", "a0.Rz"};
 
 namespace {
+
+// The unit of a modal coordinate z_i: the basis is mass-normalised (V^T M V = I, so V is in
+// kg^-0.5), and q = V z makes z a displacement times sqrt(kg).
+constexpr const char* kModalCoordinateUnit = "kg^0.5 m";
 
 using Complex = std::complex<double>;
 
@@ -123,7 +128,7 @@ OutputRows output_rows(const Model& model, const System& system, const ReducedMo
     if (name == "modal") {
       for (Eigen::Index i = 0; i < reduced.size(); ++i) {
         out.names.push_back("z" + std::to_string(i + 1));
-        out.units.push_back("1");
+        out.units.push_back(kModalCoordinateUnit);
         out.acceleration.push_back(false);
         out.modal.push_back(true);
         out.modal_index.push_back(i);
@@ -177,19 +182,21 @@ StateSpace state_space(const Model& model, const System& system, const ReducedMo
   const Eigen::MatrixXd stiffness = reduced.operating_stiffness(options.mass_flow, options.pressure);
   Eigen::MatrixXd damping = options.mass_flow * reduced.coriolis;
   StateSpace out;
-  out.frequencies_hz = reduced.stiffness.diagonal().cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
+  control::StateSpaceModel& matrices = out.system.model;
+  const Eigen::VectorXd frequencies_hz = reduced.stiffness.diagonal().cwiseMax(0.0).cwiseSqrt() / (2 * pi);
+  out.modal_frequencies_hz.assign(frequencies_hz.data(), frequencies_hz.data() + m);
   if (options.modal_damping_ratio) {
     for (Eigen::Index i = 0; i < m; ++i)
-      damping(i, i) += 2 * *options.modal_damping_ratio * 2 * M_PI * out.frequencies_hz[i];
+      damping(i, i) += 2 * *options.modal_damping_ratio * 2 * pi * frequencies_hz[i];
   } else {
     damping += reduced.damping;
   }
-  out.a = Eigen::MatrixXd::Zero(2 * m, 2 * m);
-  out.a.topRightCorner(m, m).setIdentity();
-  out.a.bottomLeftCorner(m, m) = -stiffness;
-  out.a.bottomRightCorner(m, m) = -damping;
-  out.b = Eigen::MatrixXd::Zero(2 * m, q);
-  out.b.bottomRows(m) = inputs.reduced;
+  matrices.A = Eigen::MatrixXd::Zero(2 * m, 2 * m);
+  matrices.A.topRightCorner(m, m).setIdentity();
+  matrices.A.bottomLeftCorner(m, m) = -stiffness;
+  matrices.A.bottomRightCorner(m, m) = -damping;
+  matrices.B = Eigen::MatrixXd::Zero(2 * m, q);
+  matrices.B.bottomRows(m) = inputs.reduced;
 
   // Output rows on z (g V), or the unit rows of modal outputs.
   Eigen::MatrixXd on_z(p, m);
@@ -200,17 +207,17 @@ StateSpace state_space(const Model& model, const System& system, const ReducedMo
       on_z.row(i) = outputs.full.row(i) * reduced.basis;
     }
   }
-  out.c = Eigen::MatrixXd::Zero(p, 2 * m);
-  out.d = Eigen::MatrixXd::Zero(p, q);
+  matrices.C = Eigen::MatrixXd::Zero(p, 2 * m);
+  matrices.D = Eigen::MatrixXd::Zero(p, q);
   for (Eigen::Index i = 0; i < p; ++i) {
     if (outputs.acceleration[static_cast<std::size_t>(i)]) {
       // z'' = -K z - C z' + B_z u.
-      out.c.row(i).head(m) = -on_z.row(i) * stiffness;
-      out.c.row(i).tail(m) = -on_z.row(i) * damping;
-      out.d.row(i) = on_z.row(i) * inputs.reduced;
-      out.d.row(i) += outputs.casing.row(i) * inputs.casing;
+      matrices.C.row(i).head(m) = -on_z.row(i) * stiffness;
+      matrices.C.row(i).tail(m) = -on_z.row(i) * damping;
+      matrices.D.row(i) = on_z.row(i) * inputs.reduced;
+      matrices.D.row(i) += outputs.casing.row(i) * inputs.casing;
     } else {
-      out.c.row(i).head(m) = on_z.row(i);
+      matrices.C.row(i).head(m) = on_z.row(i);
     }
   }
 
@@ -232,7 +239,8 @@ StateSpace state_space(const Model& model, const System& system, const ReducedMo
       for (Eigen::Index j = 0; j < q; ++j) {
         if (inputs.names[static_cast<std::size_t>(j)] == "coriolis")
           continue;
-        out.d(i, j) += outputs.full.row(i).dot(full_static.col(j)) - on_z.row(i).dot(reduced_static.col(j));
+        matrices.D(i, j) +=
+            outputs.full.row(i).dot(full_static.col(j)) - on_z.row(i).dot(reduced_static.col(j));
       }
     }
   }
@@ -241,13 +249,21 @@ StateSpace state_space(const Model& model, const System& system, const ReducedMo
     out.state_names.push_back("z" + std::to_string(i + 1));
   for (Eigen::Index i = 0; i < m; ++i)
     out.state_names.push_back("dz" + std::to_string(i + 1));
-  out.input_names = inputs.names;
+  out.state_units.assign(static_cast<std::size_t>(m), kModalCoordinateUnit);
+  out.state_units.resize(static_cast<std::size_t>(2 * m), std::string(kModalCoordinateUnit) + "/s");
+  out.system.input_names = inputs.names;
   out.input_units = inputs.units;
-  out.output_names = outputs.names;
+  out.system.output_names = outputs.names;
   out.output_units = outputs.units;
-  out.mass_flow = options.mass_flow;
-  out.pressure = options.pressure;
-  out.reference_point = options.reference_point ? *options.reference_point : model.casing_reference();
+  out.mass_flow_kg_s = options.mass_flow;
+  out.pressure_pa = options.pressure;
+  out.fluid_density_kg_m3 = model.fluids().empty() ? 0.0 : model.fluids().front().density;
+  out.reference_point_m = options.reference_point ? *options.reference_point : model.casing_reference();
+  out.static_correction = options.static_correction;
+  out.damping = options.modal_damping_ratio
+                    ? "modal, zeta = " + detail::format_number(*options.modal_damping_ratio)
+                    : std::string("assembled (Rayleigh and dampers), projected");
+  out.description = "x' = A x + B u, y = C x + D u, x = [z; z'] on mass-normalised modes";
   return out;
 }
 
@@ -269,17 +285,18 @@ std::vector<Eigen::MatrixXcd> frequency_response(const StateSpace& model,
                                                  const std::vector<double>& frequencies_hz) {
   std::vector<Eigen::MatrixXcd> out;
   out.reserve(frequencies_hz.size());
-  const Eigen::Index states = model.a.rows();
+  const control::StateSpaceModel& matrices = model.system.model;
+  const Eigen::Index states = matrices.A.rows();
   // G is invariant under the similarity D^-1 A D, D^-1 B, C D: decompose the balanced matrix.
   // A second-order model x = [z; z'] (A = [0 I; -K -C]) is first scaled to [Omega z; z'] with
   // Omega_ii = sqrt(K_ii), which makes every block of the size of the frequencies (the balancing
   // alone left 2e-8 errors on the window example); the balancing then handles the rest.
   Eigen::VectorXd scale = Eigen::VectorXd::Ones(states);
   const Eigen::Index half = states / 2;
-  if (states % 2 == 0 && half > 0 && model.a.topLeftCorner(half, half).isZero(0) &&
-      model.a.topRightCorner(half, half).isIdentity(0)) {
+  if (states % 2 == 0 && half > 0 && matrices.A.topLeftCorner(half, half).isZero(0) &&
+      matrices.A.topRightCorner(half, half).isIdentity(0)) {
     for (Eigen::Index i = 0; i < half; ++i) {
-      const double k = -model.a(half + i, i);
+      const double k = -matrices.A(half + i, i);
       if (k > 0)
         scale[i] = 1.0 / std::sqrt(k);
     }
@@ -287,10 +304,10 @@ std::vector<Eigen::MatrixXcd> frequency_response(const StateSpace& model,
   // The control library's FrequencyResponse does the rest (its own balancing, then the refined
   // Hessenberg solve or the modal sum): one frequency-response algorithm for both libraries.
   control::StateSpaceModel scaled;
-  scaled.A = scale.cwiseInverse().asDiagonal() * model.a * scale.asDiagonal();
-  scaled.B = scale.cwiseInverse().asDiagonal() * model.b;
-  scaled.C = model.c * scale.asDiagonal();
-  scaled.D = model.d;
+  scaled.A = scale.cwiseInverse().asDiagonal() * matrices.A * scale.asDiagonal();
+  scaled.B = scale.cwiseInverse().asDiagonal() * matrices.B;
+  scaled.C = matrices.C * scale.asDiagonal();
+  scaled.D = matrices.D;
   const control::FrequencyResponse response(scaled, frequencies_hz.size());
   for (const double f : frequencies_hz) {
     out.push_back(response.at(f));

@@ -6,13 +6,13 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "cmfm/control/state_space_file.hpp"
 #include "cmfm/error.hpp"
-#include "cmfm/evaluation_file.hpp"
 #include "fuzz_state_space_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {
-    (void)cmfm::read_state_space_mat(cmfm_fuzz::write_input(data, size, ".mat"));
+    (void)cmfm::control::read_state_space(cmfm_fuzz::write_input(data, size, ".mat"));
   } catch (const cmfm::Error&) {
     // A clear rejection is the expected outcome for malformed input.
   }

@@ -12,3 +12,4 @@
 #include "cmfm/control/lumped.hpp"
 #include "cmfm/control/metrics.hpp"
 #include "cmfm/control/spectra.hpp"
+#include "cmfm/control/state_space_file.hpp"
