@@ -58,17 +58,9 @@ const char* stability_name(Stability stability) {
   return "";
 }
 
-std::pair<double, double> region_of_interest(const cmfm::control::EvaluationSpec& spec,
-                                             const cmfm::control::StrategySpec& strategy) {
-  if (strategy.roi_high_hz > strategy.roi_low_hz)
-    return {strategy.roi_low_hz, strategy.roi_high_hz};
-  return {spec.roi_low_hz, spec.roi_high_hz};
-}
-
 // The finite numbers of a result under flat keys, for JSON, the table and the thesis comparison.
 std::map<std::string, double> quantities(const cmfm::control::StrategyResult& result,
-                                         const std::vector<cmfm::DerivedValue>& derived,
-                                         std::pair<double, double> roi) {
+                                         const std::vector<cmfm::DerivedValue>& derived) {
   std::map<std::string, double> values;
   for (const auto& value : derived) {
     if (value.strategy == result.name)
@@ -98,18 +90,10 @@ std::map<std::string, double> quantities(const cmfm::control::StrategyResult& re
     values["rms_phase_error_rad"] = *result.rms_phase_error_rad;
   if (result.rms_flow_error_kg_s)
     values["rms_flow_error_kg_s"] = *result.rms_flow_error_kg_s;
-  if (!result.largest_singular_value.empty()) {
-    // The worst direction (Fig. 4.15, 4.21): the largest singular value, its peak over the grid and
-    // its largest value in the region of interest.
-    double peak = 0.0, in_band = 0.0;
-    for (std::size_t k = 0; k < result.frequencies_hz.size(); ++k) {
-      peak = std::max(peak, result.largest_singular_value[k]);
-      if (result.frequencies_hz[k] >= roi.first && result.frequencies_hz[k] <= roi.second)
-        in_band = std::max(in_band, result.largest_singular_value[k]);
-    }
-    values["singular_value_peak_db"] = 20 * std::log10(peak);
-    values["singular_value_worst_in_band_db"] = 20 * std::log10(in_band);
-  }
+  if (result.singular_value_peak_db)
+    values["singular_value_peak_db"] = *result.singular_value_peak_db;
+  if (result.singular_value_worst_in_band_db)
+    values["singular_value_worst_in_band_db"] = *result.singular_value_worst_in_band_db;
   for (const auto& noise : result.noise) {
     values["noise." + noise.input + ".gain_to_output"] = noise.gain_to_output;
     values["noise." + noise.input + ".gain_to_acceleration"] = noise.gain_to_acceleration;
@@ -306,8 +290,7 @@ json report_json(const cmfm::EvaluationFile& file, const cmfm::control::Evaluati
     }
     entry["loops"] = loops;
     json values = json::object();
-    for (const auto& [key, value] :
-         quantities(strategy, file.derived, region_of_interest(file.spec, file.spec.strategies[s]))) {
+    for (const auto& [key, value] : quantities(strategy, file.derived)) {
       if (std::isfinite(value))
         values[key] = value;
     }

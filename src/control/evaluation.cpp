@@ -39,13 +39,6 @@ std::vector<Complex> basis_response(const std::vector<TransferFunction>& basis,
       frequencies_hz);
 }
 
-// The strategy's own region of interest [Hz], or the evaluation's when it has none.
-std::pair<double, double> region_of_interest(const EvaluationSpec& spec, const StrategySpec& strategy) {
-  if (strategy.roi_high_hz > strategy.roi_low_hz)
-    return {strategy.roi_low_hz, strategy.roi_high_hz};
-  return {spec.roi_low_hz, spec.roi_high_hz};
-}
-
 // Where every value of a response is computed to its full precision (FrequencyResponse::channel):
 // the region of interest and the actuation frequency, whose ratios to a reference are reported.
 struct PreciseBand {
@@ -356,6 +349,14 @@ EvaluationResult evaluate(const EvaluationSpec& spec) {
           }
         }
         out.largest_singular_value = largest_singular_values(matrices);
+        double peak = 0.0, in_band = 0.0;
+        for (std::size_t k = 0; k < grid.size(); ++k) {
+          peak = std::max(peak, out.largest_singular_value[k]);
+          if (grid[k] >= roi_low && grid[k] <= roi_high)
+            in_band = std::max(in_band, out.largest_singular_value[k]);
+        }
+        out.singular_value_peak_db = 20 * std::log10(peak);
+        out.singular_value_worst_in_band_db = 20 * std::log10(in_band);
       }
     });
   }
@@ -383,6 +384,12 @@ EvaluationResult evaluate(const EvaluationSpec& spec) {
   for (auto& strategy : closed)
     result.strategies.push_back(std::move(strategy.result));
   return result;
+}
+
+std::pair<double, double> region_of_interest(const EvaluationSpec& spec, const StrategySpec& strategy) {
+  if (strategy.roi_high_hz > strategy.roi_low_hz)
+    return {strategy.roi_low_hz, strategy.roi_high_hz};
+  return {spec.roi_low_hz, spec.roi_high_hz};
 }
 
 }  // namespace cmfm::control

@@ -139,8 +139,14 @@ struct StrategyResult {
   std::optional<double> rms_relative_db;       ///< 20 log10 of the RMS over the reference's (Table 3.2, 4.1)
   std::vector<double> cumulative_mean_square;  ///< of the filtered output over frequencies_hz
   std::vector<NoiseReport> noise;
-  std::vector<double> largest_singular_value;
+  std::vector<double> largest_singular_value;  ///< of T(f) over the singular-value signals, per grid point
+  /// The worst direction (thesis Fig. 4.15, 4.21): 20 log10 of the largest singular value's peak over
+  /// the grid and of its largest value in the region of interest; unset without singular values.
+  std::optional<double> singular_value_peak_db, singular_value_worst_in_band_db;
 };
+
+/// The strategy's own region of interest [Hz], or the evaluation's when it has none.
+std::pair<double, double> region_of_interest(const EvaluationSpec& spec, const StrategySpec& strategy);
 
 struct EvaluationResult {
   std::vector<StrategyResult> strategies;
