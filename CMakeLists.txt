@@ -96,6 +96,7 @@ set_target_properties(cmfm_control PROPERTIES EXPORT_NAME control VERSION ${PROJ
 
 add_library(cmfm
   src/model.cpp
+  src/model/tube_path.cpp
   src/elements/beam.cpp
   src/elements/truss.cpp
   src/elements/tube.cpp
@@ -116,7 +117,6 @@ add_library(cmfm
   src/io/mat_file.cpp
   src/io/mat_reader.cpp
   src/io/matrix_market.cpp
-  src/io/tube_path.cpp
   src/io/model_file.cpp
   src/io/evaluation_file.cpp
 )

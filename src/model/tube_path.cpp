@@ -1,3 +1,4 @@
+// Discretisation of a tube centre line (cmfm/tube_path.hpp): geometry, not file reading.
 #include "cmfm/tube_path.hpp"
 
 #include <algorithm>
