@@ -97,6 +97,7 @@ set_target_properties(cmfm_control PROPERTIES EXPORT_NAME control VERSION ${PROJ
 add_library(cmfm
   src/model.cpp
   src/model/tube_path.cpp
+  src/model/tube_builder.cpp
   src/elements/beam.cpp
   src/elements/truss.cpp
   src/elements/tube.cpp

@@ -26,4 +26,5 @@
 #include "cmfm/state_space.hpp"
 #include "cmfm/transducer_matrices.hpp"
 #include "cmfm/transducers.hpp"
+#include "cmfm/tube_builder.hpp"
 #include "cmfm/tube_path.hpp"

@@ -1,8 +1,9 @@
 // cmfm/model_file.hpp: YAML model files (format reference: docs/model-format.md).
 //
 // load_model_file() reads a file (and the files it includes), evaluates the parameters and the
-// arithmetic in numeric fields (muparser), discretises tube paths, and builds a Model. Every
-// error is a InputFileError whose where() is "file:line:column" of the offending YAML node.
+// arithmetic in numeric fields (muparser), and builds a Model, its tube paths through
+// add_tube_path (cmfm/tube_builder.hpp). Every error is an InputFileError whose where() is
+// "file:line:column" of the offending YAML node.
 #pragma once
 
 #include <map>

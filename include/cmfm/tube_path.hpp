@@ -43,13 +43,38 @@ class TubePathError : public InputError {
   std::size_t point_;
 };
 
+/// An InputError about one station of the path: station() is its index in TubePath::stations,
+/// path_length() the length [m] it exceeds (the model loader reports the error at the station's
+/// arc_length in the file, with the point's name).
+class TubeStationError : public InputError {
+ public:
+  TubeStationError(std::size_t station, double path_length, std::string where, std::string problem,
+                   std::string fix)
+      : InputError(std::move(where), std::move(problem), std::move(fix)),
+        station_(station),
+        path_length_(path_length) {}
+  std::size_t station() const noexcept { return station_; }
+  double path_length() const noexcept { return path_length_; }
+
+ private:
+  std::size_t station_;
+  double path_length_;
+};
+
+/// Length [m] of the corner polyline (the sum of its segments; the rounded path is shorter).
+double polyline_length(const TubePath& path);
+
 /// Discretises a path. Throws InputError (with `name` in the message) for fewer than two
-/// corners or a station outside the path, and TubePathError for a zero-length segment, a U-turn
-/// (180 degree corner), a negative radius, a radius below clearance / 2, a bend radius whose
-/// tangent points do not fit on the adjacent segments, a sharp corner folded so far that the
+/// corners or a bad element size, TubeStationError for a station outside the path, and TubePathError for a
+/// zero-length segment, a U-turn (180 degree corner), a negative radius, a radius below clearance / 2, a bend
+/// radius whose tangent points do not fit on the adjacent segments, a sharp corner folded so far that the
 /// tube (of outer diameter `clearance`) would lie on itself, or segments that come closer than
 /// `clearance` without being neighbours (a self-intersecting path). `clearance` is the outer
 /// diameter of a circular tube (a tiny length for a generic section, which has none).
 DiscretisedPath discretise(const TubePath& path, const std::string& name, double clearance);
+
+/// Index of the point of `path` nearest to `target` (the first of equally near ones); 0 for a
+/// path without points.
+std::size_t nearest_point(const DiscretisedPath& path, const Vector3& target);
 
 }  // namespace cmfm

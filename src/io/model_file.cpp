@@ -1,5 +1,6 @@
 // YAML model files: schema checks with "did you mean", parameters and expressions (muparser),
-// includes, tube paths, and the mapping of library errors back to file:line:column.
+// includes, reading tube paths into TubeRuns (built by add_tube_path), and the mapping of library
+// errors back to file:line:column.
 #include "cmfm/model_file.hpp"
 
 #include <muParser.h>
@@ -17,6 +18,7 @@
 #include "../format.hpp"
 #include "../input_file.hpp"
 #include "../suggestion.hpp"
+#include "cmfm/tube_builder.hpp"
 #include "cmfm/tube_path.hpp"
 #include "yaml_reader.hpp"
 
@@ -540,13 +542,6 @@ void Loader::build_nodes() {
   }
 }
 
-// Beam options common to explicit elements and tubes.
-struct BeamOptions {
-  Vector3 orientation = Vector3::Zero();  // zero: choose automatically
-  BeamTheory theory = BeamTheory::euler_bernoulli;
-  bool rotary_inertia = true;
-};
-
 std::size_t Loader::element_count() const {
   const Model& model = result_.model;
   return model.beams().size() + model.tubes().size() + model.trusses().size();
@@ -654,6 +649,8 @@ void Loader::build_elements() {
   }
 }
 
+// A `tubes:` entry: read into a TubeRun, built by add_tube_path (cmfm/tube_builder.hpp), and the
+// library's errors reported where the file says what they are about.
 void Loader::build_tubes() {
   for (const auto& entry : entries("tubes")) {
     const Located& key = entry.first;
@@ -665,10 +662,12 @@ void Loader::build_tubes() {
         {"section", "material", "fluid", "path", "bend_radius", "max_element_length", "elements_per_bend",
          "orientation", "theory", "rotary_inertia", "flow_fraction", "ends", "points"},
         {"section", "material", "fluid", "path", "max_element_length"});
-    const std::size_t section = reference(child(value, "section"), sections_, "section");
-    const std::size_t material = reference(child(value, "material"), materials_, "material");
-    const std::size_t fluid = reference(child(value, "fluid"), fluids_, "fluid");
-    TubePath path;
+    TubeRun run;
+    run.name = name;
+    run.section = reference(child(value, "section"), sections_, "section");
+    run.material = reference(child(value, "material"), materials_, "material");
+    run.fluid = reference(child(value, "fluid"), fluids_, "fluid");
+    TubePath& path = run.path;
     const Located corners = child(value, "path");
     require_sequence(corners, what + " path");
     for (const auto& corner : corners.node)
@@ -733,13 +732,8 @@ void Loader::build_tubes() {
         }
       }
     }
-    double polyline_length = 0;
-    for (std::size_t i = 0; i + 1 < path.corners.size(); ++i)
-      polyline_length += (path.corners[i + 1] - path.corners[i]).norm();
-    check_tube_size(key, value, path, polyline_length);
-    // Generic sections have no diameter: they are still checked for crossing centre lines.
-    double clearance = 1e-9 * polyline_length;
-    const Section& tube_section = result_.model.sections()[section];
+    check_tube_size(key, value, path, polyline_length(path));
+    const Section& tube_section = result_.model.sections()[run.section];
     if (tube_section.kind == Section::Kind::circular_tube &&
         path.max_element_length < 0.5 * tube_section.outer_diameter) {
       warn(child(value, "max_element_length"),
@@ -747,117 +741,74 @@ void Loader::build_tubes() {
                " m are shorter than half the tube's diameter; beam theory gains nothing from them and the "
                "stiffness becomes ill-conditioned (the lowest modes drown in round-off)");
     }
-    if (tube_section.kind == Section::Kind::circular_tube)
-      clearance = tube_section.outer_diameter;
-    // An error about one point of the path is reported at that point.
-    auto discretised = [&](const TubePath& to_split) {
-      try {
-        return discretise(to_split, name, clearance);
-      } catch (const TubePathError& error) {
-        throw InputFileError(where({corners.node[error.point()], value.file}),
-                             error.where() + ": " + error.problem(), error.fix());
-      }
-    };
-    // A named point beyond the path's end is reported at its arc_length.
-    const DiscretisedPath without_stations = at(corners, [&] {
-      TubePath bare = path;
-      bare.stations.clear();
-      return discretised(bare);
-    });
-    for (std::size_t k = 0; k < path.stations.size(); ++k) {
-      if (path.stations[k] > without_stations.length * (1 + 1e-12)) {
-        fail(child(by_station[k].second, "arc_length"),
-             what + " point '" + by_station[k].first + "' at arc length " + std::to_string(path.stations[k]) +
-                 " m lies outside the path (length " + std::to_string(without_stations.length) + " m)",
-             "give an arc length between 0 and the path length");
-      }
-    }
-    const DiscretisedPath discrete =
-        path.stations.empty() ? without_stations : at(corners, [&] { return discretised(path); });
-    check_element_budget(key, what, static_cast<double>(discrete.points.size() - 1));
-
     // Ends: casing, fixed, free, or the name of an existing node at the path's end point.
-    std::string ends[2] = {"free", "free"};
-    std::optional<std::size_t> end_nodes[2];
+    const Located ends = has(value, "ends") ? child(value, "ends") : key;
     if (has(value, "ends")) {
-      const Located e = child(value, "ends");
-      check_keys(e, what + " ends", {"inlet", "outlet"});
-      const char* keys[2] = {"inlet", "outlet"};
-      for (int k = 0; k < 2; ++k) {
-        if (!has(e, keys[k]))
+      check_keys(ends, what + " ends", {"inlet", "outlet"});
+      for (const char* side : {"inlet", "outlet"}) {
+        if (!has(ends, side))
           continue;
-        const Located end = child(e, keys[k]);
-        ends[k] = text(end, what + " " + keys[k]);
-        if (ends[k] != "casing" && ends[k] != "fixed" && ends[k] != "free") {
-          end_nodes[k] = node_at(end, what + " " + keys[k]);
-          const Vector3 tip = k == 0 ? discrete.points.front() : discrete.points.back();
-          if ((result_.model.nodes()[*end_nodes[k]].position - tip).norm() >
-              1e-9 * std::max(1.0, tip.norm())) {
-            fail(end,
-                 what + " " + keys[k] + " node '" + ends[k] + "' is not at the path's " +
-                     (k == 0 ? "first" : "last") + " point",
-                 "make the path start/end at the node's position, or use casing, fixed or free");
-          }
+        const Located end_value = child(ends, side);
+        const std::string kind = text(end_value, what + " " + side);
+        TubeEnd& end = side == std::string("inlet") ? run.inlet : run.outlet;
+        if (kind == "casing") {
+          end.kind = TubeEnd::Kind::casing;
+        } else if (kind == "fixed") {
+          end.kind = TubeEnd::Kind::fixed;
+        } else if (kind != "free") {
+          end.kind = TubeEnd::Kind::node;
+          end.node = node_at(end_value, what + " " + side);
         }
       }
     }
-    // Nodes "name.0" ... along the path.
-    std::vector<std::size_t> path_nodes;
-    for (std::size_t i = 0; i < discrete.points.size(); ++i) {
-      if (i == 0 && end_nodes[0]) {
-        path_nodes.push_back(*end_nodes[0]);
-      } else if (i + 1 == discrete.points.size() && end_nodes[1]) {
-        path_nodes.push_back(*end_nodes[1]);
-      } else {
-        const std::string node_name = name + "." + std::to_string(i);
-        add_node(node_name, discrete.points[i], key);
-        path_nodes.push_back(nodes_[node_name]);
-      }
-    }
-    BeamOptions beam_options;
+    const Located orientation = has(value, "orientation") ? child(value, "orientation") : key;
     if (has(value, "orientation"))
-      beam_options.orientation = vector3(child(value, "orientation"), what + " orientation");
-    read_beam_theory(value, what, beam_options.theory, beam_options.rotary_inertia);
-    // Automatic orientation: the normal of the path's plane when it is planar, else global z
-    // (or y for an element along z).
-    Vector3 plane_normal = Vector3::Zero();
-    for (std::size_t i = 0; i + 2 < path.corners.size() && plane_normal.isZero(); ++i) {
-      const Vector3 n =
-          (path.corners[i + 1] - path.corners[i]).cross(path.corners[i + 2] - path.corners[i + 1]);
-      if (n.norm() > 1e-12 * (path.corners[i + 1] - path.corners[i]).squaredNorm())
-        plane_normal = n.normalized();
-    }
-    const double fraction = has(value, "flow_fraction")
-                                ? positive(child(value, "flow_fraction"), what + " flow_fraction", true)
-                                : 1.0;
-    for (std::size_t i = 0; i + 1 < path_nodes.size(); ++i) {
-      const Vector3 axis = (discrete.points[i + 1] - discrete.points[i]).normalized();
-      Vector3 orientation = beam_options.orientation;
-      if (orientation.isZero()) {
-        const bool plane_usable = !plane_normal.isZero() && std::abs(plane_normal.dot(axis)) < 0.9;
-        orientation =
-            plane_usable ? plane_normal : (std::abs(axis.z()) > 0.9 ? Vector3::UnitY() : Vector3::UnitZ());
+      run.orientation = vector3(orientation, what + " orientation");
+    read_beam_theory(value, what, run.theory, run.rotary_inertia);
+    if (has(value, "flow_fraction"))
+      run.flow_fraction = positive(child(value, "flow_fraction"), what + " flow_fraction", true);
+
+    TubeRunMesh mesh;
+    try {
+      mesh = add_tube_path(result_.model, run);
+    } catch (const TubePathError& error) {
+      fail(Located{corners.node[error.point()], value.file}, error);
+    } catch (const TubeStationError& error) {
+      const auto& [point_name, point] = by_station[error.station()];
+      fail(child(point, "arc_length"),
+           what + " point '" + point_name + "' at arc length " +
+               std::to_string(path.stations[error.station()]) + " m lies outside the path (length " +
+               std::to_string(error.path_length()) + " m)",
+           "give an arc length between 0 and the path length");
+    } catch (const TubeRunError& error) {
+      switch (error.part()) {
+        case TubeRunError::Part::inlet:
+          fail(child(ends, "inlet"), error);
+        case TubeRunError::Part::outlet:
+          fail(child(ends, "outlet"), error);
+        case TubeRunError::Part::node:
+          fail(key, error);
+        case TubeRunError::Part::element:
+          fail(orientation, error);
       }
-      Beam beam{name + "[" + std::to_string(i) + "]",
-                {path_nodes[i], path_nodes[i + 1]},
-                section,
-                material,
-                orientation,
-                beam_options.theory,
-                beam_options.rotary_inertia};
-      at(has(value, "orientation") ? child(value, "orientation") : key,
-         [&] { return result_.model.add_tube(beam, fluid, fraction); });
+    } catch (const InputError& error) {
+      fail(corners, error);  // the path as a whole (too few points, too many elements, ...)
     }
-    for (int k = 0; k < 2; ++k) {
-      const std::size_t node = k == 0 ? path_nodes.front() : path_nodes.back();
-      if (ends[k] == "casing")
-        result_.model.attach_to_casing(node);
-      if (ends[k] == "fixed")
-        result_.model.fix(node);
+    // The nodes the tube made (not the existing nodes its ends joined) are defined at its name.
+    for (std::size_t i = 0; i < mesh.nodes.size(); ++i) {
+      const bool joined = (i == 0 && run.inlet.kind == TubeEnd::Kind::node) ||
+                          (i + 1 == mesh.nodes.size() && run.outlet.kind == TubeEnd::Kind::node);
+      if (!joined) {
+        const std::string& node_name = result_.model.nodes()[mesh.nodes[i]].name;
+        nodes_[node_name] = mesh.nodes[i];
+        result_.node_locations[node_name] = where(key);
+      }
     }
+    check_element_budget(key, what, 0);
+
     // Named points.
     for (std::size_t s = 0; s < by_station.size(); ++s)
-      result_.named_points[name + "." + by_station[s].first] = path_nodes[discrete.station_point[s]];
+      result_.named_points[name + "." + by_station[s].first] = mesh.station_node(s);
     for (const auto& [point_name, point] : by_corner) {
       const Located corner = child(point, "corner");
       const double index = number(corner, what + " point '" + point_name + "' corner");
@@ -865,16 +816,12 @@ void Loader::build_tubes() {
         fail(corner, what + " point '" + point_name + "': corner " + corner.node.Scalar() + " does not exist",
              "give an inner corner's number from 1 to " + std::to_string(inner));
       }
-      result_.named_points[name + "." + point_name] =
-          path_nodes[discrete.corner_point[static_cast<std::size_t>(index) - 1]];
+      result_.named_points[name + "." + point_name] = mesh.corner_node(static_cast<std::size_t>(index) - 1);
     }
     for (const auto& [point_name, point] : by_position) {
       const Vector3 target = vector3(child(point, "at"), what + " point '" + point_name + "' at");
-      std::size_t best = 0;
-      for (std::size_t i = 1; i < discrete.points.size(); ++i)
-        if ((discrete.points[i] - target).norm() < (discrete.points[best] - target).norm())
-          best = i;
-      const double miss = (discrete.points[best] - target).norm();
+      const std::size_t best = nearest_point(mesh.path, target);
+      const double miss = (mesh.path.points[best] - target).norm();
       if (miss > path.max_element_length) {
         fail(child(point, "at"),
              what + " point '" + point_name + "' is " + detail::format_number(miss) + " m away from the tube",
@@ -887,7 +834,7 @@ void Loader::build_tubes() {
                                      " m to node '" + name + "." + std::to_string(best) +
                                      "'; use arc_length to place a node exactly there");
       }
-      result_.named_points[name + "." + point_name] = path_nodes[best];
+      result_.named_points[name + "." + point_name] = mesh.nodes[best];
     }
   }
 }

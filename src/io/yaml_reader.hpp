@@ -161,6 +161,11 @@ class YamlReader {
   [[noreturn]] void fail(const Located& value, const std::string& problem, const std::string& fix) const {
     throw InputFileError(where(value), problem, fix);
   }
+  // A library's InputError, reported at `value`: "where: problem" at the file position.
+  [[noreturn]] void fail(const Located& value, const InputError& error) const {
+    throw InputFileError(where(value), (error.where().empty() ? "" : error.where() + ": ") + error.problem(),
+                         error.fix());
+  }
   // Runs a library call and gives any InputError it throws the location of `value`.
   template <class Call>
   auto at(const Located& value, Call&& call) -> decltype(call()) {
@@ -169,8 +174,7 @@ class YamlReader {
     } catch (const InputFileError&) {
       throw;
     } catch (const InputError& error) {
-      throw InputFileError(
-          where(value), (error.where().empty() ? "" : error.where() + ": ") + error.problem(), error.fix());
+      fail(value, error);
     }
   }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "../format.hpp"
+#include "cmfm/constants.hpp"
 #include "cmfm/error.hpp"
 
 namespace cmfm {
@@ -60,6 +61,13 @@ int element_count(double length, double max_length, const std::string& who) {
 
 }  // namespace
 
+double polyline_length(const TubePath& path) {
+  double length = 0;
+  for (std::size_t i = 0; i + 1 < path.corners.size(); ++i)
+    length += (path.corners[i + 1] - path.corners[i]).norm();
+  return length;
+}
+
 DiscretisedPath discretise(const TubePath& path, const std::string& name, double clearance) {
   const std::string who = "tube path '" + name + "'";
   const auto& c = path.corners;
@@ -114,7 +122,7 @@ DiscretisedPath discretise(const TubePath& path, const std::string& name, double
                           "give a bend radius of at least half the outer diameter (tubes are bent at 1.5 "
                           "diameters or more), or 0 for a sharp mitred corner");
     }
-    if (turn[k] > M_PI - 1e-9) {
+    if (turn[k] > pi - 1e-9) {
       throw TubePathError(
           k + 1, who, "turns back on itself at corner " + std::to_string(k + 1) + " (a 180 degree U-turn)",
           "add a corner point so that the U-turn is made of two bends");
@@ -137,7 +145,7 @@ DiscretisedPath discretise(const TubePath& path, const std::string& name, double
                           "make the bend radius smaller or the segment longer");
     }
     if (wall_before + wall_after > length * (1 + 1e-12)) {
-      const double degrees = turn[worse - 1] * 180 / M_PI;
+      const double degrees = turn[worse - 1] * 180 / pi;
       throw TubePathError(worse, who,
                           "the corner at point " + std::to_string(worse + 1) + " turns by " +
                               detail::format_number(degrees) + " degrees: a tube of outer diameter " +
@@ -202,12 +210,14 @@ DiscretisedPath discretise(const TubePath& path, const std::string& name, double
 
   DiscretisedPath out;
   out.length = s;
-  for (double station : path.stations) {
+  for (std::size_t k = 0; k < path.stations.size(); ++k) {
+    const double station = path.stations[k];
     if (!(station >= 0 && station <= out.length * (1 + 1e-12))) {
-      throw InputError(who,
-                       "a point at arc length " + detail::format_number(station) +
-                           " m lies outside the path (length " + detail::format_number(out.length) + " m)",
-                       "give an arc length between 0 and the path length");
+      throw TubeStationError(k, out.length, who,
+                             "a point at arc length " + detail::format_number(station) +
+                                 " m lies outside the path (length " + detail::format_number(out.length) +
+                                 " m)",
+                             "give an arc length between 0 and the path length");
     }
   }
   // Breakpoints: the stations and every bend's middle inside each piece.
@@ -259,6 +269,14 @@ DiscretisedPath discretise(const TubePath& path, const std::string& name, double
   for (double station : path.stations)
     out.station_point.push_back(nearest(station));
   return out;
+}
+
+std::size_t nearest_point(const DiscretisedPath& path, const Vector3& target) {
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < path.points.size(); ++i)
+    if ((path.points[i] - target).norm() < (path.points[best] - target).norm())
+      best = i;
+  return best;
 }
 
 }  // namespace cmfm
