@@ -1,91 +1,56 @@
-// window_tube_modes: the undamped modes of a window-shaped Coriolis tube.
+// window_tube_modes: the undamped modes of the window-shaped Coriolis tube of thesis ch. 2.
 //
 // Sample runs:
 //   ./build/examples/window_tube_modes
 //   ./build/examples/window_tube_modes 20        (the first 20 modes)
 //
 // Description:
-//   A stainless tube bent into a rectangular window (thesis Fig. 2.2 axes: the window lies in the
-//   x-z plane, z up) is clamped to the casing at both feet and filled with water. The program
-//   builds the model through the C++ API, assembles M, K, C1, N2 and Np, computes the undamped
-//   modes and prints, for each mode, its frequency and its effective modal mass for the six
-//   casing motions (which tells a swing mode from an in-plane or a twist mode), then the lowest
-//   frequencies again at a mass flow, to show how little the flow changes them.
+//   The model of examples/window_cmfm.yaml built through the C++ API instead of a model file: a
+//   stainless tube (0.7 mm x 0.1 mm) bent into an inverted U, W = 89.5 mm wide and H = 93.5 mm
+//   high, with 5 mm bends at the two top corners, filled with air and clamped to the casing at both
+//   feet (thesis Fig. 2.2 axes: the window in the x-z plane, z up). docs/examples.md says where the
+//   dimensions come from. The program prints each mode's frequency and its effective modal mass
+//   for the six casing motions, which tells the swing (y, Rx), in-plane (x, Ry) and twist (Rz)
+//   modes apart; thesis Table 2.1 has 39.7, 60.3 and 87.0 Hz for the first three.
 //
 // The steps:
-//   1. materials, the tube section and the fluid;
-//   2. the tube centre line: a polyline with a rounded corner at the top two corners, split
-//      into straight tube elements;
-//   3. the feet attached to the casing (prescribed motion, reference point at the origin);
+//   1. the material, the tube section and the fluid;
+//   2. the tube path: corner points, bend radii, element sizes, and the points where nodes must lie;
+//   3. add_tube_path: nodes, oriented tube elements and the clamped feet;
 //   4. assembly and modes; 5. the participation of each mode in the casing motions.
-#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
-#include <vector>
 
 #include "cmfm/cmfm.hpp"
-
-namespace {
-
-// Points along a polyline whose inner corners are rounded with the given radius, at most
-// max_length apart on straight parts and arc_elements per rounded corner.
-std::vector<cmfm::Vector3> rounded_polyline(const std::vector<cmfm::Vector3>& corners, double radius,
-                                            double max_length, int arc_elements) {
-  std::vector<cmfm::Vector3> points{corners.front()};
-  auto straight_to = [&](const cmfm::Vector3& end) {
-    const cmfm::Vector3 start = points.back();
-    const int pieces = std::max(1, static_cast<int>(std::ceil((end - start).norm() / max_length)));
-    for (int i = 1; i <= pieces; ++i)
-      points.push_back(start + (end - start) * (double(i) / pieces));
-  };
-  for (std::size_t k = 1; k + 1 < corners.size(); ++k) {
-    const cmfm::Vector3 in = (corners[k] - corners[k - 1]).normalized();
-    const cmfm::Vector3 out = (corners[k + 1] - corners[k]).normalized();
-    const double turn = std::acos(std::clamp(in.dot(out), -1.0, 1.0));
-    const double setback = radius * std::tan(turn / 2);
-    straight_to(corners[k] - setback * in);
-    // Arc from the tangent point on the incoming leg to the one on the outgoing leg.
-    const cmfm::Vector3 centre = points.back() + radius * (out - in.dot(out) * in).normalized();
-    const cmfm::Vector3 from = points.back() - centre;
-    const cmfm::Vector3 axis = in.cross(out).normalized();
-    for (int i = 1; i <= arc_elements; ++i) {
-      const double angle = turn * i / arc_elements;
-      points.push_back(centre + std::cos(angle) * from + std::sin(angle) * axis.cross(from));
-    }
-  }
-  straight_to(corners.back());
-  return points;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) try {
   const int mode_count = argc > 1 ? std::atoi(argv[1]) : 8;
 
-  // 1. Stainless steel 316, a 6 mm x 0.5 mm tube, water at 1 bar gauge.
+  // 1. AISI 316, the 0.7 mm x 0.1 mm tube of thesis App. C, air (Table 2.1 is for an air-filled tube).
   cmfm::Model model;
-  const auto steel = model.add_material(cmfm::Material::from_poisson("stainless", 193e9, 0.3, 8000));
-  const auto section = model.add_section(cmfm::Section::circular_tube("tube", 6e-3, 0.5e-3));
-  const auto water = model.add_fluid({"water", 998.0, 1e5});
+  cmfm::TubeRun window;
+  window.name = "window";
+  window.material = model.add_material(cmfm::Material::from_poisson("aisi316", 193e9, 0.3, 8000));
+  window.section = model.add_section(cmfm::Section::circular_tube("tube", 0.7e-3, 0.1e-3));
+  window.fluid = model.add_fluid({"air", 1.2, 0.0});
 
-  // 2. The window: legs 0.20 m high, 0.25 m wide, corner radius 30 mm, elements <= 5 mm.
-  const double width = 0.25, height = 0.20;
-  const auto points = rounded_polyline(
-      {{-width / 2, 0, 0}, {-width / 2, 0, height}, {width / 2, 0, height}, {width / 2, 0, 0}}, 0.03, 5e-3,
-      8);
-  std::vector<std::size_t> nodes;
-  for (std::size_t i = 0; i < points.size(); ++i)
-    nodes.push_back(model.add_node("p" + std::to_string(i), points[i]));
-  for (std::size_t i = 0; i + 1 < nodes.size(); ++i) {
-    // The orientation vector y is normal to the window plane, never parallel to an element.
-    model.add_tube(
-        {"t" + std::to_string(i), {nodes[i], nodes[i + 1]}, section, steel, cmfm::Vector3::UnitY()}, water);
-  }
+  // 2. The centre line from the left foot over the top to the right foot, elements of at most
+  //    2 mm, 16 per bend. Nodes at the actuators (x = +-3W/8) and sensors (x = +-W/4) of the
+  //    model file, given as arc lengths from the inlet foot to the middle of the top tube +- x.
+  const double width = 0.0895, height = 0.0935, radius = 5e-3;
+  window.path.corners = {
+      {-width / 2, 0, 0}, {-width / 2, 0, height}, {width / 2, 0, height}, {width / 2, 0, 0}};
+  window.path.bend_radii = {radius, radius};
+  window.path.max_element_length = 2e-3;
+  window.path.elements_per_bend = 16;
+  const double top_middle = (height - radius) + cmfm::pi * radius / 2 + (width / 2 - radius);
+  for (double x : {3 * width / 8, -3 * width / 8, width / 4, -width / 4})
+    window.path.stations.push_back(top_middle + x);
 
-  // 3. Both feet clamped to the casing; casing rotations are taken about the origin.
-  model.attach_to_casing(nodes.front());
-  model.attach_to_casing(nodes.back());
+  // 3. Both feet clamped to the casing; its rotations are taken about the origin, between them.
+  window.inlet.kind = window.outlet.kind = cmfm::TubeEnd::Kind::casing;
+  const cmfm::TubeRunMesh mesh = cmfm::add_tube_path(model, window);
   model.set_casing_reference({0, 0, 0});
 
   // 4. Assemble and solve.
@@ -94,27 +59,21 @@ int main(int argc, char** argv) try {
   options.count = mode_count;
   const cmfm::ModalBasis modes = cmfm::undamped_modes(system, options);
 
-  // 5. Effective modal mass per casing direction: Gamma = V^T (M11 R + M12).
+  // 5. Effective modal mass per casing direction: Gamma^2 with Gamma = V^T (M11 R + M12).
   const Eigen::MatrixXd participation =
       modes.shapes.transpose() *
       (system.mass.free * system.rigid_influence + Eigen::MatrixXd(system.mass.casing));
-  std::printf("window tube: %zu nodes, %zu free DOFs, %zu tube elements\n", model.nodes().size(),
-              system.size(), model.tubes().size());
-  std::printf("%5s %12s   effective modal mass [g] or inertia [g m^2] for casing motion\n", "mode", "f [Hz]");
-  std::printf("%5s %12s   %9s %9s %9s %9s %9s %9s\n", "", "", "x", "y", "z", "Rx", "Ry", "Rz");
+  std::printf("window tube: %zu nodes, %zu tube elements, %zu free DOFs, length %.6f m\n",
+              model.nodes().size(), mesh.tubes.size(), system.size(), mesh.path.length);
+  std::printf("%5s %12s   effective modal mass [kg] or inertia [kg m^2] for casing motion\n", "mode",
+              "f [Hz]");
+  std::printf("%5s %12s   %13s %13s %13s %13s %13s %13s\n", "", "", "x", "y", "z", "Rx", "Ry", "Rz");
   for (int i = 0; i < modes.count(); ++i) {
-    std::printf("%5d %12.4f  ", i + 1, modes.frequency_hz(i));
+    std::printf("%5d %12.6f  ", i + 1, modes.frequency_hz(i));
     for (int d = 0; d < 6; ++d)
-      std::printf(" %9.4f", 1e3 * participation(i, d) * participation(i, d));
+      std::printf(" %13.6e", participation(i, d) * participation(i, d));
     std::printf("\n");
   }
-
-  // Flow changes the undamped frequencies only through N2 (centrifugal + steady force): tiny.
-  options.mass_flow = 0.1;  // kg/s
-  options.pressure = 1e5;   // Pa
-  const cmfm::ModalBasis flowing = cmfm::undamped_modes(system, options);
-  std::printf("at 0.1 kg/s and 1 bar: f1 = %.6f Hz (%.2e relative change)\n", flowing.frequency_hz(0),
-              flowing.frequency_hz(0) / modes.frequency_hz(0) - 1.0);
   return 0;
 } catch (const std::exception& error) {
   std::fprintf(stderr, "window_tube_modes: %s\n", error.what());

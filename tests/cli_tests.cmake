@@ -1,15 +1,16 @@
-# Command-line tests of the cmfm program (tests/test_cli.py, corpus in tests/bad_models/).
+# Command-line tests of the cmfm program (tests/test_cli.py, corpus in tests/bad_models/) and of the
+# examples (tests/test_examples.py, the C++ example window_tube_modes among them).
 # Included from tests/CMakeLists.txt:   include(${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.cmake)
 # (paths are relative to this file, CMAKE_CURRENT_LIST_DIR, so it works from anywhere)
-# Needs Python 3 with pytest, numpy, scipy and PyYAML. The target cmfm_app may be defined after
-# this file is read (apps/ comes after tests/ in the top-level CMakeLists.txt): the generator
-# expression is resolved at generate time.
+# Needs Python 3 with pytest, numpy, scipy and PyYAML. The targets cmfm_app and window_tube_modes
+# may be defined after this file is read (apps/ and examples/ come after tests/ in the top-level
+# CMakeLists.txt): the generator expressions are resolved at generate time.
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 
 add_test(NAME cli_tests
   COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
           ${CMAKE_CURRENT_LIST_DIR}/test_cli.py ${CMAKE_CURRENT_LIST_DIR}/test_examples.py
-          --cmfm $<TARGET_FILE:cmfm_app>
+          --cmfm $<TARGET_FILE:cmfm_app> --window-tube-modes $<TARGET_FILE:window_tube_modes>
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(cli_tests PROPERTIES TIMEOUT 900 LABELS cli ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
 

@@ -1,7 +1,7 @@
 # pytest configuration for the command-line tests (tests/test_cli.py, tests/test_control_cli.py).
 #
 # The cmfm binary is given by --cmfm PATH or by the environment variable CMFM_BIN; CTest passes
-# --cmfm $<TARGET_FILE:cmfm_app> (tests/cli_tests.cmake).
+# --cmfm $<TARGET_FILE:cmfm_app> (tests/cli_tests.cmake), and likewise the other programs.
 import os
 
 import pytest
@@ -17,6 +17,8 @@ def pytest_addoption(parser):
     parser.addoption("--cmfm", action="store", default=None, help="path of the cmfm executable (default: $CMFM_BIN)")
     parser.addoption("--cmfm-control", action="store", default=None,
                      help="path of the cmfm-control executable (default: $CMFM_CONTROL_BIN)")
+    parser.addoption("--window-tube-modes", action="store", default=None,
+                     help="path of the C++ example window_tube_modes (default: $WINDOW_TUBE_MODES_BIN)")
 
 
 def executable(request, option, variable, name):
@@ -37,3 +39,8 @@ def cmfm(request):
 @pytest.fixture(scope="session")
 def cmfm_control(request):
     return executable(request, "--cmfm-control", "CMFM_CONTROL_BIN", "cmfm-control")
+
+
+@pytest.fixture(scope="session")
+def window_tube_modes(request):
+    return executable(request, "--window-tube-modes", "WINDOW_TUBE_MODES_BIN", "window_tube_modes")
