@@ -788,7 +788,7 @@ void Loader::build_tubes() {
           fail(child(ends, "outlet"), error);
         case TubeRunError::Part::node:
           fail(key, error);
-        case TubeRunError::Part::element:
+        case TubeRunError::Part::element:  // at its orientation when given (the usual cause), else the name
           fail(orientation, error);
       }
     } catch (const InputError& error) {
@@ -804,6 +804,7 @@ void Loader::build_tubes() {
         result_.node_locations[node_name] = where(key);
       }
     }
+    // The real count: stations and rounding up per piece add to the estimate checked before.
     check_element_budget(key, what, 0);
 
     // Named points.
