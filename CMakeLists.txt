@@ -104,6 +104,8 @@ set_target_properties(cmfm_control PROPERTIES EXPORT_NAME control VERSION ${PROJ
 
 add_library(cmfm
   src/model.cpp
+  src/model/tube_path.cpp
+  src/model/tube_builder.cpp
   src/elements/beam.cpp
   src/elements/truss.cpp
   src/elements/tube.cpp
@@ -121,7 +123,6 @@ add_library(cmfm
   src/modal/stability.cpp
   src/modal/state_space.cpp
   src/io/matrix_market.cpp
-  src/io/tube_path.cpp
   src/io/model_file.cpp
 )
 add_library(cmfm::cmfm ALIAS cmfm)
