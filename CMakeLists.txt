@@ -104,6 +104,7 @@ add_library(cmfm
   src/assembly/dof_map.cpp
   src/assembly/assemble.cpp
   src/assembly/mechanism.cpp
+  src/assembly/steady_load.cpp
   src/assembly/transducer_matrices.cpp
   src/modal/undamped_modes.cpp
   src/modal/reduced_model.cpp

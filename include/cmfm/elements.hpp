@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 #include "cmfm/model.hpp"
 
@@ -89,6 +90,35 @@ struct TubeFluidMatrices {
   Matrix12 outlet_end;   ///< +N^T N' at s = L, per unit P (used where the path ends here)
 };
 TubeFluidMatrices tube_local_fluid_matrices(const BeamShape& shape);
+
+/// The fluid data of one tube element, resolved from a Model.
+struct TubeFluidProperties {
+  double fluid_density = 0;  ///< rho_f [kg/m^3]
+  double bore_area = 0;      ///< A_f [m^2]
+  double flow_fraction = 1;  ///< f_e: the share of the model's mass flow through the element
+  bool path_starts = false;  ///< no tube delivers flow into node a: the inlet end term applies
+  bool path_ends = false;    ///< no tube takes flow out of node b: the outlet end term applies
+
+  /// The properties of every tube of `model`, in the order of model.tubes(). A path starts (ends)
+  /// where flow leaves (enters) a node that no other tube feeds (drains).
+  static std::vector<TubeFluidProperties> of(const Model& model);
+};
+
+/// A tube element's fluid terms in global coordinates, per unit of their coefficient
+/// (docs/formulation.md §8.2, §8.4, §8.5), with P_e = f_e^2 / (rho_f A_f) per (kg/s)^2 and
+/// P_e = A_f per Pa, and (...)_e = -int N'^T N' ds plus the end terms where the path ends.
+struct TubeFluidElement {
+  Matrix12 mass;                  ///< M_f,e = rho_f A_f int N^T N ds [kg]
+  Matrix12 coriolis;              ///< f_e C1,e = f_e 2 int N^T N' ds, per kg/s of the model's flow
+  Matrix12 flow_stiffness;        ///< N2,e = f_e^2 / (rho_f A_f) (...)_e, per (kg/s)^2
+  Matrix12 pressure_stiffness;    ///< Np,e = A_f (...)_e, per Pa
+  Vector12 steady_flow_load;      ///< -N2,e X on the undeformed centreline X, per (kg/s)^2
+  Vector12 steady_pressure_load;  ///< -Np,e X, per Pa
+};
+/// The element's fluid terms from its local matrices (tube_local_fluid_matrices), its frame
+/// (beam_frame) and its node positions, which give the centreline X (translations, zero rotations).
+TubeFluidElement tube_fluid_element(const TubeFluidProperties& tube, const TubeFluidMatrices& local,
+                                    const Matrix3& lambda, const Vector3& node_a, const Vector3& node_b);
 
 /// Truss in global coordinates (6 translational DOFs of each node embedded in the 12 DOFs):
 /// stiffness EA/L t t^T blocks and consistent mass rho A L / 6 [2 1; 1 2] per direction.
