@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
+#include "cmfm/constants.hpp"
 #include "cmfm/error.hpp"
 #include "format.hpp"
 
@@ -82,29 +83,29 @@ Section Section::circular_tube(std::string name, double outer_diameter, double w
   }
   const double bore = outer_diameter - 2.0 * wall;
   Section section;
-  section.name = std::move(name);
-  section.kind = Kind::circular_tube;
-  section.outer_diameter = outer_diameter;
-  section.wall = wall;
-  section.area = M_PI / 4.0 * (outer_diameter * outer_diameter - bore * bore);
-  section.second_moment_y = M_PI / 64.0 * (std::pow(outer_diameter, 4) - std::pow(bore, 4));
-  section.second_moment_z = section.second_moment_y;
-  section.torsion_constant = 2.0 * section.second_moment_y;
-  section.bore_area = M_PI / 4.0 * bore * bore;
+  section.name_ = std::move(name);
+  section.kind_ = Kind::circular_tube;
+  section.outer_diameter_ = outer_diameter;
+  section.wall_ = wall;
+  section.area_ = pi / 4.0 * (outer_diameter * outer_diameter - bore * bore);
+  section.second_moment_y_ = pi / 64.0 * (std::pow(outer_diameter, 4) - std::pow(bore, 4));
+  section.second_moment_z_ = section.second_moment_y_;
+  section.torsion_constant_ = 2.0 * section.second_moment_y_;
+  section.bore_area_ = pi / 4.0 * bore * bore;
   return section;
 }
 
 Section Section::circular_rod(std::string name, double diameter) {
   require_positive(diameter, "section '" + name + "'", "diameter", "m");
   Section section;
-  section.name = std::move(name);
-  section.kind = Kind::circular_tube;
-  section.outer_diameter = diameter;
-  section.wall = diameter / 2.0;
-  section.area = M_PI / 4.0 * diameter * diameter;
-  section.second_moment_y = M_PI / 64.0 * std::pow(diameter, 4);
-  section.second_moment_z = section.second_moment_y;
-  section.torsion_constant = 2.0 * section.second_moment_y;
+  section.name_ = std::move(name);
+  section.kind_ = Kind::circular_tube;
+  section.outer_diameter_ = diameter;
+  section.wall_ = diameter / 2.0;
+  section.area_ = pi / 4.0 * diameter * diameter;
+  section.second_moment_y_ = pi / 64.0 * std::pow(diameter, 4);
+  section.second_moment_z_ = section.second_moment_y_;
+  section.torsion_constant_ = 2.0 * section.second_moment_y_;
   return section;
 }
 
@@ -112,48 +113,39 @@ Section Section::generic(std::string name, double area, double second_moment_y, 
                          double torsion_constant, double shear_area_y, double shear_area_z,
                          double bore_area) {
   Section section;
-  section.name = std::move(name);
-  section.kind = Kind::generic;
-  section.area = area;
-  section.second_moment_y = second_moment_y;
-  section.second_moment_z = second_moment_z;
-  section.torsion_constant = torsion_constant;
-  section.shear_area_y = shear_area_y;
-  section.shear_area_z = shear_area_z;
-  section.bore_area = bore_area;
+  section.name_ = std::move(name);
+  section.kind_ = Kind::generic;
+  section.area_ = area;
+  section.second_moment_y_ = second_moment_y;
+  section.second_moment_z_ = second_moment_z;
+  section.torsion_constant_ = torsion_constant;
+  section.shear_area_y_ = shear_area_y;
+  section.shear_area_z_ = shear_area_z;
+  section.bore_area_ = bore_area;
   section.validate();
   return section;
 }
 
 double Section::shear_area(int axis, double poisson_ratio) const {
-  if (kind == Kind::generic)
-    return axis == 1 ? shear_area_y : shear_area_z;
+  if (kind_ == Kind::generic)
+    return axis == 1 ? shear_area_y_ : shear_area_z_;
   // Cowper (1966), J. Appl. Mech. 33:335-340, hollow circular section.
-  const double m = (outer_diameter - 2.0 * wall) / outer_diameter;
+  const double m = (outer_diameter_ - 2.0 * wall_) / outer_diameter_;
   const double m2 = m * m, s = (1.0 + m2) * (1.0 + m2), nu = poisson_ratio;
   const double kappa = 6.0 * (1.0 + nu) * s / ((7.0 + 6.0 * nu) * s + (20.0 + 12.0 * nu) * m2);
-  return kappa * area;
+  return kappa * area_;
 }
 
 void Section::validate() const {
-  const std::string where = "section '" + name + "'";
-  require_positive(area, where, "area A", "m^2");
-  require_positive(second_moment_y, where, "second moment Iy", "m^4");
-  require_positive(second_moment_z, where, "second moment Iz", "m^4");
-  require_positive(torsion_constant, where, "torsion constant J", "m^4");
-  require_positive(shear_area_y, where, "shear area A_sy", "m^2", true);
-  require_positive(shear_area_z, where, "shear area A_sz", "m^2", true);
-  require_positive(bore_area, where, "bore area", "m^2", true);
-  if (kind == Kind::circular_tube) {
-    require_positive(outer_diameter, where, "outer diameter", "m");
-    if (!(wall > 0 && wall <= 0.5 * outer_diameter)) {
-      throw InputError(where,
-                       "wall " + detail::format_number(wall) +
-                           " m must be positive and at most half the outer diameter " +
-                           detail::format_number(outer_diameter) + " m",
-                       "make the section with Section::circular_tube or circular_rod");
-    }
-  }
+  const std::string where = "section '" + name_ + "'";
+  require_positive(area_, where, "area A", "m^2");
+  require_positive(second_moment_y_, where, "second moment Iy", "m^4");
+  require_positive(second_moment_z_, where, "second moment Iz", "m^4");
+  require_positive(torsion_constant_, where, "torsion constant J", "m^4");
+  require_positive(shear_area_y_, where, "shear area A_sy", "m^2", true);
+  require_positive(shear_area_z_, where, "shear area A_sz", "m^2", true);
+  require_positive(bore_area_, where, "bore area", "m^2", true);
+  // D and the wall of a circular section need no check here: only its factories set them.
 }
 
 // ---- Model -------------------------------------------------------------------------------
@@ -174,13 +166,13 @@ std::size_t Model::add_node(const std::string& name, const Vector3& position) {
 namespace {
 template <class Entity>
 std::size_t add_named(std::vector<Entity>& list, std::unordered_map<std::string, std::size_t>& names,
-                      const Entity& entity, const std::string& kind) {
-  if (entity.name.empty())
+                      const Entity& entity, const std::string& name, const std::string& kind) {
+  if (name.empty())
     throw InputError(kind + " " + std::to_string(list.size()), "has no name",
                      "give every " + kind + " a unique name");
   entity.validate();
-  if (!names.emplace(entity.name, list.size()).second) {
-    throw InputError(kind + " '" + entity.name + "'", "the name is used twice",
+  if (!names.emplace(name, list.size()).second) {
+    throw InputError(kind + " '" + name + "'", "the name is used twice",
                      "give every " + kind + " a unique name");
   }
   list.push_back(entity);
@@ -189,13 +181,13 @@ std::size_t add_named(std::vector<Entity>& list, std::unordered_map<std::string,
 }  // namespace
 
 std::size_t Model::add_material(const Material& material) {
-  return add_named(materials_, material_names_, material, "material");
+  return add_named(materials_, material_names_, material, material.name, "material");
 }
 std::size_t Model::add_section(const Section& section) {
-  return add_named(sections_, section_names_, section, "section");
+  return add_named(sections_, section_names_, section, section.name(), "section");
 }
 std::size_t Model::add_fluid(const Fluid& fluid) {
-  return add_named(fluids_, fluid_names_, fluid, "fluid");
+  return add_named(fluids_, fluid_names_, fluid, fluid.name, "fluid");
 }
 
 void Model::set_fluid_density(std::size_t fluid, double density) {
@@ -267,8 +259,8 @@ std::size_t Model::add_tube(const Beam& beam, std::size_t fluid, double flow_fra
   const std::string who = "tube '" + beam.name + "'";
   if (fluid >= fluids_.size())
     throw InputError(who, "refers to an undefined fluid", "add the fluid first");
-  if (!(sections_[beam.section].bore_area > 0)) {
-    throw InputError(who, "section '" + sections_[beam.section].name + "' has no bore",
+  if (!(sections_[beam.section].bore_area() > 0)) {
+    throw InputError(who, "section '" + sections_[beam.section].name() + "' has no bore",
                      "use a circular tube section or give the generic section a bore area");
   }
   require_positive(flow_fraction, who, "flow fraction", "", true);
@@ -496,11 +488,11 @@ double Model::structural_mass() const {
   };
   double total = 0;
   for (const Beam& b : beams_)
-    total += materials_[b.material].density * sections_[b.section].area * length(b.nodes);
+    total += materials_[b.material].density * sections_[b.section].area() * length(b.nodes);
   for (const Tube& t : tubes_)
-    total += materials_[t.beam.material].density * sections_[t.beam.section].area * length(t.beam.nodes);
+    total += materials_[t.beam.material].density * sections_[t.beam.section].area() * length(t.beam.nodes);
   for (const Truss& t : trusses_)
-    total += materials_[t.material].density * sections_[t.section].area * length(t.nodes);
+    total += materials_[t.material].density * sections_[t.section].area() * length(t.nodes);
   for (const RigidBody& r : rigid_bodies_)
     total += r.mass;
   return total;
@@ -509,7 +501,7 @@ double Model::structural_mass() const {
 double Model::fluid_mass() const {
   double total = 0;
   for (const Tube& t : tubes_) {
-    total += fluids_[t.fluid].density * sections_[t.beam.section].bore_area *
+    total += fluids_[t.fluid].density * sections_[t.beam.section].bore_area() *
              (nodes_[t.beam.nodes[1]].position - nodes_[t.beam.nodes[0]].position).norm();
   }
   return total;

@@ -19,7 +19,7 @@ namespace {
 
 // Euler-Bernoulli: omega_n = (beta_n L)^2 sqrt(E I / (rho A L^4)).
 double euler_bernoulli_omega(double beta_l, double length, const Section& s, const Material& m) {
-  return beta_l * beta_l * std::sqrt(m.youngs_modulus * s.second_moment_z / (m.density * s.area)) /
+  return beta_l * beta_l * std::sqrt(m.youngs_modulus * s.second_moment_z() / (m.density * s.area())) /
          (length * length);
 }
 
@@ -290,8 +290,9 @@ TEST(Rayleigh, SimplySupportedFirstFiveFrequencies) {
                       Vector3::UnitX(), Vector3::UnitZ(), nullptr, true);
   fix_everywhere(member, {Direction::ux, Direction::rx});
   const ModalBasis modes = modes_of(assemble(member.model), 10);
-  const double ei_rho_a = material.youngs_modulus * stubby.second_moment_z / (material.density * stubby.area);
-  const double i_over_a = stubby.second_moment_z / stubby.area;
+  const double ei_rho_a =
+      material.youngs_modulus * stubby.second_moment_z() / (material.density * stubby.area());
+  const double i_over_a = stubby.second_moment_z() / stubby.area();
   for (int n = 1; n <= 5; ++n) {
     const double k = n * M_PI / kLength;
     const double rayleigh = std::sqrt(ei_rho_a * std::pow(k, 4) / (1 + i_over_a * k * k));
@@ -318,7 +319,8 @@ TEST(Rayleigh, SimplySupportedFirstFiveFrequencies) {
 // bending branch, the upper one the shear branch. Returns {lower, upper} omega^2.
 std::array<double, 2> timoshenko_omega_squared(double k, const Section& s, const Material& m,
                                                double shear_area) {
-  const double E = m.youngs_modulus, G = m.shear_modulus, rho = m.density, A = s.area, I = s.second_moment_z;
+  const double E = m.youngs_modulus, G = m.shear_modulus, rho = m.density, A = s.area(),
+               I = s.second_moment_z();
   const double a = rho * rho * I * A / (G * shear_area);
   const double b = rho * A + rho * I * k * k * (1 + E * A / (G * shear_area));
   const double c = E * I * std::pow(k, 4);
@@ -345,7 +347,7 @@ TEST(Timoshenko, DeepSimplySupportedRodMatchesClosedForm) {
   const double nu = material.poisson_ratio();
   const double shear_area = deep.shear_area(1, nu);
   // Cowper's factor of a solid circle, 6 (1 + nu) / (7 + 6 nu), computed independently.
-  EXPECT_NEAR(shear_area / deep.area, 6 * (1 + nu) / (7 + 6 * nu), 1e-14);
+  EXPECT_NEAR(shear_area / deep.area(), 6 * (1 + nu) / (7 + 6 * nu), 1e-14);
   EXPECT_DOUBLE_EQ(deep.shear_area(2, nu), shear_area);
 
   auto solve = [&](int elements, BeamTheory theory, bool rotary) {
@@ -362,7 +364,7 @@ TEST(Timoshenko, DeepSimplySupportedRodMatchesClosedForm) {
   // above its 5th mode.
   ASSERT_GT(timoshenko_omega_squared(M_PI / kLength, deep, material, shear_area)[1],
             timoshenko_omega_squared(5 * M_PI / kLength, deep, material, shear_area)[0]);
-  const double ei_rho_a = material.youngs_modulus * deep.second_moment_z / (material.density * deep.area);
+  const double ei_rho_a = material.youngs_modulus * deep.second_moment_z() / (material.density * deep.area());
   for (int n = 1; n <= 5; ++n) {
     const double k = n * M_PI / kLength;
     const double expected = std::sqrt(timoshenko_omega_squared(k, deep, material, shear_area)[0]);
@@ -716,7 +718,7 @@ TEST(RigidBody, OnBushingsMatchesSixBySixEigenproblem) {
 TEST(LumpedMass, TipMassOnLightCantilever) {
   const Material heavy = steel();
   const double tip_mass = 0.5, mass_ratio = 1e-4;
-  const double density = mass_ratio * tip_mass / (rod.area * kLength);
+  const double density = mass_ratio * tip_mass / (rod.area() * kLength);
   const Material light{"light", heavy.youngs_modulus, heavy.shear_modulus, density};
   StraightMember member =
       straight_member(kLength, 10, rod, light, End::clamped, End::free, BeamTheory::euler_bernoulli,
@@ -727,7 +729,7 @@ TEST(LumpedMass, TipMassOnLightCantilever) {
   mass.mass = tip_mass;
   member.model.add_rigid_body(mass);
   const ModalBasis modes = modes_of(assemble(member.model), 4);
-  const double ei = light.youngs_modulus * rod.second_moment_z, l3 = std::pow(kLength, 3);
+  const double ei = light.youngs_modulus * rod.second_moment_z(), l3 = std::pow(kLength, 3);
   const double massless = std::sqrt(3 * ei / (tip_mass * l3));
   const double corrected = std::sqrt(3 * ei / ((tip_mass + 33.0 / 140.0 * mass_ratio * tip_mass) * l3));
   for (int i = 0; i < 2; ++i) {

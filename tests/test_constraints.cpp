@@ -506,26 +506,26 @@ Matrix6 rigid_body_mass_about(const Model& model, const Vector3& p) {
     const Vector3 ey = (beam.orientation - beam.orientation.dot(ex) * ex).normalized();
     const Vector3 ez = ex.cross(ey);
     inertia += (b - a).norm() * rho *
-               ((s.second_moment_y + s.second_moment_z) * ex * ex.transpose() +
-                s.second_moment_y * ey * ey.transpose() + s.second_moment_z * ez * ez.transpose());
+               ((s.second_moment_y() + s.second_moment_z()) * ex * ex.transpose() +
+                s.second_moment_y() * ey * ey.transpose() + s.second_moment_z() * ez * ez.transpose());
   };
   const auto& x = [&](std::size_t node) { return model.nodes()[node].position; };
   for (const Beam& beam : model.beams()) {
     line(x(beam.nodes[0]), x(beam.nodes[1]),
-         model.materials()[beam.material].density * model.sections()[beam.section].area);
+         model.materials()[beam.material].density * model.sections()[beam.section].area());
     section_rotary(beam);
   }
   for (const Tube& tube : model.tubes()) {
     const Beam& beam = tube.beam;
     const Section& s = model.sections()[beam.section];
-    line(
-        x(beam.nodes[0]), x(beam.nodes[1]),
-        model.materials()[beam.material].density * s.area + model.fluids()[tube.fluid].density * s.bore_area);
+    line(x(beam.nodes[0]), x(beam.nodes[1]),
+         model.materials()[beam.material].density * s.area() +
+             model.fluids()[tube.fluid].density * s.bore_area());
     section_rotary(beam);
   }
   for (const Truss& truss : model.trusses()) {
     line(x(truss.nodes[0]), x(truss.nodes[1]),
-         model.materials()[truss.material].density * model.sections()[truss.section].area);
+         model.materials()[truss.material].density * model.sections()[truss.section].area());
   }
   for (const RigidBody& body : model.rigid_bodies()) {
     const Vector3 r = x(body.node) + body.center_of_mass - p;

@@ -662,7 +662,8 @@ TEST(CoriolisDensity, RotaryInertiaMakesTheTimeLagDependOnFluidDensity) {
 const Section kPipe = Section::circular_tube("pipe", 0.01, 0.001);
 
 double mass_flow_per_u(double fluid_density) {
-  return std::sqrt(steel().youngs_modulus * kPipe.second_moment_z * fluid_density * kPipe.bore_area) / 1.0;
+  return std::sqrt(steel().youngs_modulus * kPipe.second_moment_z() * fluid_density * kPipe.bore_area()) /
+         1.0;
 }
 
 ReducedModel straight_pipe_reduced(End start, End finish, double fluid_density, bool rotary_inertia) {
@@ -713,15 +714,15 @@ TEST(CoriolisSweep, ClampedClampedPipeDivergesAtUEqualsTwoPi) {
 // plane) converges the flutter flow far better than that (Paidoussis uses 4-6 Galerkin modes).
 TEST(CoriolisSweep, CantileverFluttersAtGregoryPaidoussisFlow) {
   constexpr double kBeta = 0.2, kReferenceU = 5.6;
-  const double density = kBeta * steel().density * kPipe.area / ((1 - kBeta) * kPipe.bore_area);
+  const double density = kBeta * steel().density * kPipe.area() / ((1 - kBeta) * kPipe.bore_area());
   const double unit = mass_flow_per_u(density);
   const ReducedModel reduced = straight_pipe_reduced(End::clamped, End::free, density, false);
   const FlowSweep sweep = sweep_flow(reduced, flows_up_to(8.0 * unit, 32), 0.0);
   ASSERT_TRUE(sweep.critical.has_value()) << "no flutter up to u = 8";
   const double u = sweep.critical->mass_flow / unit;
   // Dimensionless frequency omega / sqrt(EI / ((m_p + m_f) L^4)).
-  const double omega_scale = std::sqrt(steel().youngs_modulus * kPipe.second_moment_z /
-                                       (steel().density * kPipe.area / (1 - kBeta)));
+  const double omega_scale = std::sqrt(steel().youngs_modulus * kPipe.second_moment_z() /
+                                       (steel().density * kPipe.area() / (1 - kBeta)));
   std::printf(
       "[ measured ] cantilever beta = 0.2: %s at u = %.6f (%+.2e from 5.6), f = %.4f Hz, "
       "omega / omega_scale = %.5f\n",

@@ -33,12 +33,12 @@ Fluid fluid_of(double density) {
   return Fluid{"fluid", density, 0.0};
 }
 double flexural_rigidity(const Section& s, const Material& m) {
-  return m.youngs_modulus * s.second_moment_z;
+  return m.youngs_modulus * s.second_moment_z();
 }
 
 // Phi for a dimensionless flow velocity u.
 double mass_flow_for(double u, double length, double fluid_density, const Section& s, const Material& m) {
-  return u * std::sqrt(fluid_density * s.bore_area * flexural_rigidity(s, m)) / length;
+  return u * std::sqrt(fluid_density * s.bore_area() * flexural_rigidity(s, m)) / length;
 }
 
 // Measured values are printed for the record (8 significant digits).
@@ -199,7 +199,7 @@ TEST(FluidStraightPipe, UndampedModesAgreeWithDenseSolutionBelowAndBeyondDiverge
 // and for a straight pipe of fraction 1 both are the same operator times 1 / (rho_f A_f) and A_f.
 TEST(FluidStraightPipe, PressureActsLikeTheCentrifugalTerm) {
   const Material material = steel();
-  const double ei = flexural_rigidity(kTube, material), af = kTube.bore_area;
+  const double ei = flexural_rigidity(kTube, material), af = kTube.bore_area();
   const System system = straight_pipe(End::clamped, End::clamped, 20, FluidForceModel::combined);
   const MatrixXd mass = dense(system.mass.free);
 
@@ -556,8 +556,8 @@ TEST(FluidSemicircle, SteadyAxialForceIsThePipeForce) {
     fitted += force[i] * unit[i];
   EXPECT_LT((delta - fitted).norm(), 1e-10 * delta.norm()) << "N2 difference is not a sum of axial-force K_G";
 
-  const double pipe_force = 1.0 / (kWater * kTube.bore_area);  // P per (kg/s)^2
-  const double radius_of_gyration_squared = kTube.second_moment_z / kTube.area;
+  const double pipe_force = 1.0 / (kWater * kTube.bore_area());  // P per (kg/s)^2
+  const double radius_of_gyration_squared = kTube.second_moment_z() / kTube.area();
   const double thrust =
       2 * radius_of_gyration_squared / (kRadius * kRadius) / (M_PI / 2 - 4 / M_PI);  // H / P
   const VectorXd ratio = force / pipe_force;
@@ -676,7 +676,7 @@ std::vector<double> clamped_omegas(bool filled, bool rotary_inertia, int count) 
 
 TEST(FluidFilledTube, FrequencyRatioIsTheMassRatio) {
   const Material material = steel();
-  const double mp = material.density * kTube.area, mf = kWater * kTube.bore_area;
+  const double mp = material.density * kTube.area(), mf = kWater * kTube.bore_area();
   const double expected = std::sqrt(mp / (mp + mf));
   constexpr int kCount = 8;  // four bending pairs
   const std::vector<double> empty = clamped_omegas(false, false, kCount),
@@ -711,7 +711,7 @@ TEST(FluidFilledTube, FrequencyRatioIsTheMassRatio) {
 
 // beta = m_f / (m_f + m_p): rho_f = beta m_p / ((1 - beta) A_f).
 double fluid_density_for(double beta) {
-  return beta * steel().density * kTube.area / ((1 - beta) * kTube.bore_area);
+  return beta * steel().density * kTube.area() / ((1 - beta) * kTube.bore_area());
 }
 
 struct Cantilever {
@@ -721,7 +721,7 @@ struct Cantilever {
                              false)),
         plane(free_dofs_of(system, {1, 5})),
         omega_scale(
-            std::sqrt(flexural_rigidity(kTube, steel()) / (steel().density * kTube.area / (1 - beta)))),
+            std::sqrt(flexural_rigidity(kTube, steel()) / (steel().density * kTube.area() / (1 - beta)))),
         mass_flow_per_u(mass_flow_for(1.0, 1.0, fluid_density, kTube, steel())),
         k(block(dense(system.stiffness.free), plane, plane)),
         n2(block(dense(system.flow_stiffness.free), plane, plane)),

@@ -147,7 +147,7 @@ TEST(TubeElement, PropertiesMarkWherePathsStartAndEnd) {
     EXPECT_EQ(p[i].flow_fraction, 0.5);
   }
   EXPECT_EQ(p[0].fluid_density, 1000);
-  EXPECT_EQ(p[0].bore_area, model.sections()[pipe].bore_area);
+  EXPECT_EQ(p[0].bore_area, model.sections()[pipe].bore_area());
 }
 
 }  // namespace

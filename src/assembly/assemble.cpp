@@ -238,8 +238,8 @@ System assemble(const Model& model, const AssemblyOptions& options, const Progre
     const Vector3& a = nodes[truss.nodes[0]].position;
     const Vector3& b = nodes[truss.nodes[1]].position;
     const auto map = map_element<2>(dofs, truss.nodes);
-    assembler.add<2>(map, truss_stiffness(a, b, material.youngs_modulus * section.area), stiffness, true);
-    assembler.add<2>(map, truss_mass((b - a).norm(), material.density * section.area), mass, true);
+    assembler.add<2>(map, truss_stiffness(a, b, material.youngs_modulus * section.area()), stiffness, true);
+    assembler.add<2>(map, truss_mass((b - a).norm(), material.density * section.area()), mass, true);
   }
   for (const RigidBody& body : model.rigid_bodies()) {
     assembler.add<1>(map_element<1>(dofs, {body.node}), rigid_body_mass(body), mass, true);

@@ -81,7 +81,8 @@ void add_steady_geometric_stiffness(const Model& model, const System& system, co
     });
   }
   for (const Truss& truss : model.trusses()) {
-    const double ea = model.materials()[truss.material].youngs_modulus * model.sections()[truss.section].area;
+    const double ea =
+        model.materials()[truss.material].youngs_modulus * model.sections()[truss.section].area();
     const Vector3& a = nodes[truss.nodes[0]].position;
     const Vector3& b = nodes[truss.nodes[1]].position;
     add_geometric(truss.nodes, [&](double elongation) {

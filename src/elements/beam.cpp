@@ -145,10 +145,10 @@ BeamProperties BeamProperties::of(const Model& model, const Beam& beam) {
   p.youngs_modulus = material.youngs_modulus;
   p.shear_modulus = material.shear_modulus;
   p.density = material.density;
-  p.area = section.area;
-  p.second_moment_y = section.second_moment_y;
-  p.second_moment_z = section.second_moment_z;
-  p.torsion_constant = section.torsion_constant;
+  p.area = section.area();
+  p.second_moment_y = section.second_moment_y();
+  p.second_moment_z = section.second_moment_z();
+  p.torsion_constant = section.torsion_constant();
   p.theory = beam.theory;
   p.rotary_inertia = beam.rotary_inertia;
   if (beam.theory == BeamTheory::timoshenko) {

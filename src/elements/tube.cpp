@@ -38,7 +38,7 @@ std::vector<TubeFluidProperties> TubeFluidProperties::of(const Model& model) {
   for (const Tube& tube : model.tubes()) {
     TubeFluidProperties p;
     p.fluid_density = model.fluids()[tube.fluid].density;
-    p.bore_area = model.sections()[tube.beam.section].bore_area;
+    p.bore_area = model.sections()[tube.beam.section].bore_area();
     p.flow_fraction = tube.flow_fraction;
     p.path_starts = inflow[tube.beam.nodes[0]] == 0;
     p.path_ends = outflow[tube.beam.nodes[1]] == 0;

@@ -454,15 +454,16 @@ void Loader::build_materials() {
 }
 
 void Loader::plausibility_of_section(const Located& value, const Section& section) {
-  if (section.kind == Section::Kind::circular_tube && section.outer_diameter > 0.5) {
-    warn(value, "section '" + section.name + "': an outer diameter of " +
-                    std::to_string(section.outer_diameter) +
+  if (section.kind() == Section::Kind::circular_tube && section.outer_diameter() > 0.5) {
+    warn(value, "section '" + section.name() + "': an outer diameter of " +
+                    std::to_string(section.outer_diameter()) +
                     " m is implausible for a flow-meter tube (was mm meant? the unit is metres)");
   }
-  if (section.kind == Section::Kind::circular_tube && section.bore_area > 0 &&
-      section.wall > 0.3 * section.outer_diameter) {
-    warn(value, "section '" + section.name + "': a wall of " + std::to_string(section.wall) +
-                    " m leaves a bore of only " + std::to_string(section.outer_diameter - 2 * section.wall) +
+  if (section.kind() == Section::Kind::circular_tube && section.bore_area() > 0 &&
+      section.wall() > 0.3 * section.outer_diameter()) {
+    warn(value, "section '" + section.name() + "': a wall of " + std::to_string(section.wall()) +
+                    " m leaves a bore of only " +
+                    std::to_string(section.outer_diameter() - 2 * section.wall()) +
                     " m, implausibly thick for a tube");
   }
 }
@@ -740,15 +741,15 @@ void Loader::build_tubes() {
     // Generic sections have no diameter: they are still checked for crossing centre lines.
     double clearance = 1e-9 * polyline_length;
     const Section& tube_section = result_.model.sections()[section];
-    if (tube_section.kind == Section::Kind::circular_tube &&
-        path.max_element_length < 0.5 * tube_section.outer_diameter) {
+    if (tube_section.kind() == Section::Kind::circular_tube &&
+        path.max_element_length < 0.5 * tube_section.outer_diameter()) {
       warn(child(value, "max_element_length"),
            what + ": elements of at most " + std::to_string(path.max_element_length) +
                " m are shorter than half the tube's diameter; beam theory gains nothing from them and the "
                "stiffness becomes ill-conditioned (the lowest modes drown in round-off)");
     }
-    if (tube_section.kind == Section::Kind::circular_tube)
-      clearance = tube_section.outer_diameter;
+    if (tube_section.kind() == Section::Kind::circular_tube)
+      clearance = tube_section.outer_diameter();
     // An error about one point of the path is reported at that point.
     auto discretised = [&](const TubePath& to_split) {
       try {

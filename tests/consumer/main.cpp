@@ -21,7 +21,7 @@ int main() {
   }
   const cmfm::ModalBasis modes = cmfm::undamped_modes(cmfm::assemble(model));
   const double expected =
-      1.875104069 * 1.875104069 * std::sqrt(200e9 * rod.second_moment_z / (7800 * rod.area)) / (2 * M_PI);
+      1.875104069 * 1.875104069 * std::sqrt(200e9 * rod.second_moment_z() / (7800 * rod.area())) / (2 * M_PI);
   std::printf("f1 = %.6f Hz, closed form %.6f Hz\n", modes.frequency_hz(0), expected);
   return std::abs(modes.frequency_hz(0) / expected - 1) < 1e-3 ? 0 : 1;
 }
