@@ -80,7 +80,7 @@ TEST(ModelText, SmallModelHasTheExpectedNodesAndElements) {
   EXPECT_EQ(model.nodes()[post.nodes[1]].position, Vector3(0, 0, 0.4));
   // An element along z is oriented by global y; an explicit element's default.
   EXPECT_EQ(post.orientation, Vector3::UnitY());
-  EXPECT_EQ(model.sections()[post.section].outer_diameter, 10e-3);
+  EXPECT_EQ(model.sections()[post.section].outer_diameter(), 10e-3);
   EXPECT_EQ(model.materials()[post.material].youngs_modulus, 200e9);
 
   // The tube path, built once more by the library from the same description.

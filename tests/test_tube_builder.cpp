@@ -169,8 +169,11 @@ TEST(TubeBuilder, ClearanceComesFromTheSection) {
   Fixture tube(folded);
   EXPECT_THROW(cmfm::add_tube_path(tube.model, tube.run), cmfm::TubePathError);
   Fixture generic(folded);
-  cmfm::Section bar = cmfm::Section::circular_tube("bar", 10e-3, 1e-3);
-  bar.kind = cmfm::Section::Kind::generic;
+  // The 10 mm tube's own properties, as a generic section (which has no diameter).
+  const cmfm::Section tube_section = cmfm::Section::circular_tube("tube", 10e-3, 1e-3);
+  const cmfm::Section bar = cmfm::Section::generic(
+      "bar", tube_section.area(), tube_section.second_moment_y(), tube_section.second_moment_z(),
+      tube_section.torsion_constant(), 0, 0, tube_section.bore_area());
   generic.run.section = generic.model.add_section(bar);
   EXPECT_NO_THROW(cmfm::add_tube_path(generic.model, generic.run));
 }

@@ -64,8 +64,8 @@ TubeRunMesh add_tube_path(Model& model, const TubeRun& run) {
     throw InputError(who, "section index is out of range", "add the section first");
   const Section& section = model.sections()[run.section];
   // Generic sections have no diameter: they are still checked for crossing centre lines.
-  const double clearance = section.kind == Section::Kind::circular_tube ? section.outer_diameter
-                                                                        : 1e-9 * polyline_length(run.path);
+  const double clearance = section.kind() == Section::Kind::circular_tube ? section.outer_diameter()
+                                                                          : 1e-9 * polyline_length(run.path);
   TubeRunMesh mesh;
   mesh.path = discretise(run.path, run.name, clearance);
   const std::vector<Vector3>& points = mesh.path.points;
