@@ -139,10 +139,10 @@ int run_check(const Common& common) {
   } else {
     const cli::Reduced reduced =
         cli::reduce_model(system, conditions.pressure, cli::BasisArgs{}, 1, progress);
-    stability = cli::assess_operating_point(system, reduced.model, conditions, 0.0,
-                                            "projected quadratic problem on " +
-                                                std::to_string(reduced.modes.count()) +
-                                                " undamped modes, assembled damping");
+    stability = cmfm::assess_operating_point(system, reduced.model, conditions, 0.0,
+                                             "projected quadratic problem on " +
+                                                 std::to_string(reduced.modes.count()) +
+                                                 " undamped modes, assembled damping");
   }
   cli::require_stability(common, stability);
   const cmfm::Model& model = file.model;
@@ -220,7 +220,7 @@ int run_modes(const Common& common, int count, std::optional<double> flow) {
   const cmfm::Matrix6 rigid = rigid_mass(system);
   // The undamped modes leave out the Coriolis coupling: stability needs the quadratic problem,
   // here projected on the modes just found.
-  const cli::StabilityReport stability = cli::assess_operating_point(
+  const cli::StabilityReport stability = cmfm::assess_operating_point(
       system, cmfm::reduce(system, modes.shapes), {options.mass_flow, options.pressure}, 0.0,
       "projected quadratic problem on the " + std::to_string(modes.count()) +
           " undamped modes listed, assembled damping");

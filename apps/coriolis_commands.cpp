@@ -313,7 +313,7 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
   if (args.method != "sparse" || !args.reduced_directory.empty()) {
     const auto start = std::chrono::steady_clock::now();
     reduced = reduce_model(system, pressure, args.basis, count, progress);
-    stability = assess_operating_point(
+    stability = cmfm::assess_operating_point(
         system, reduced->model, {flow, pressure}, modal_damping_ratio(file, args.basis),
         "projected quadratic problem on " + std::to_string(reduced->modes.count()) + " undamped modes + " +
             std::to_string(reduced->correction_vectors) + " correction vectors" +
@@ -361,10 +361,10 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
       undamped.pressure = pressure;
       progress.stage("solving for the target frequency");
       targets = cmfm::undamped_modes(system, undamped, progress.callback());
-      stability =
-          assess_operating_point(system, cmfm::reduce(system, targets.shapes), {flow, pressure}, 0.0,
-                                 "projected quadratic problem on the " + std::to_string(targets.count()) +
-                                     " undamped modes the sparse solve targets");
+      stability = cmfm::assess_operating_point(
+          system, cmfm::reduce(system, targets.shapes), {flow, pressure}, 0.0,
+          "projected quadratic problem on the " + std::to_string(targets.count()) +
+              " undamped modes the sparse solve targets");
       require_stability(common, *stability);
     }
     options.target_hz = targets.frequency_hz(std::min(index, targets.count() - 1));

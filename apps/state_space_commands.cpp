@@ -172,14 +172,14 @@ int run_statespace(const Common& common, const StateSpaceArgs& args) {
   }
   progress.stage("building the state space");
   cmfm::StateSpace model = cmfm::state_space(s.file.model, s.system, s.reduced.model, s.options);
-  const StabilityReport stability = assess_state_matrix(
+  const StabilityReport stability = cmfm::assess_state_matrix(
       s.system, s.reduced.model, model.system.model.A, {s.options.mass_flow, s.options.pressure},
       "eigenvalues of the state matrix A on " + basis_description(s));
   require_stability(common, stability);
   model.damping = s.damping;
   model.model = common.model_path;
   model.description += " (cmfm statespace)";
-  model.stability = stability_record(stability);
+  model.stability = cmfm::stability_record(stability);
   progress.stage("writing " + args.file);
   if (is_standard_output(args.file))
     write_standard_output(cmfm::control::state_space_json_text(model));
@@ -235,17 +235,17 @@ int run_frf(const Common& common, const FrfArgs& args) {
   if (args.method != "full") {
     progress.stage("reduced frequency response");
     const cmfm::StateSpace model = cmfm::state_space(s.file.model, s.system, s.reduced.model, s.options);
-    stability = assess_state_matrix(s.system, s.reduced.model, model.system.model.A,
-                                    {s.options.mass_flow, s.options.pressure},
-                                    "eigenvalues of the reduced model's A on " + basis_description(s));
+    stability = cmfm::assess_state_matrix(s.system, s.reduced.model, model.system.model.A,
+                                          {s.options.mass_flow, s.options.pressure},
+                                          "eigenvalues of the reduced model's A on " + basis_description(s));
     require_stability(common, *stability);
     reduced = cmfm::frequency_response(model, frequencies);
   } else {
-    stability =
-        assess_operating_point(s.system, s.reduced.model, {s.options.mass_flow, s.options.pressure}, 0.0,
-                               "projected quadratic problem on " + std::to_string(s.reduced.modes.count()) +
-                                   " undamped modes + " + std::to_string(s.reduced.correction_vectors) +
-                                   " correction vectors, assembled damping only (as the full model)");
+    stability = cmfm::assess_operating_point(
+        s.system, s.reduced.model, {s.options.mass_flow, s.options.pressure}, 0.0,
+        "projected quadratic problem on " + std::to_string(s.reduced.modes.count()) + " undamped modes + " +
+            std::to_string(s.reduced.correction_vectors) +
+            " correction vectors, assembled damping only (as the full model)");
     require_stability(common, *stability);
   }
   if (args.method != "reduced") {
@@ -350,11 +350,11 @@ int run_percussion(const Common& common, const PercussionArgs& args) {
     throw cmfm::InputError("--mode " + std::to_string(args.mode), "is not one of the computed modes",
                            "give a mode from 1 to --modes");
   }
-  const StabilityReport stability =
-      assess_operating_point(s.system, s.reduced.model, {s.options.mass_flow, s.options.pressure},
-                             s.options.modal_damping_ratio.value_or(0.0),
-                             "projected quadratic problem on " + basis_description(s) +
-                                 (s.options.modal_damping_ratio ? " added to the assembled damping" : ""));
+  const StabilityReport stability = cmfm::assess_operating_point(
+      s.system, s.reduced.model, {s.options.mass_flow, s.options.pressure},
+      s.options.modal_damping_ratio.value_or(0.0),
+      "projected quadratic problem on " + basis_description(s) +
+          (s.options.modal_damping_ratio ? " added to the assembled damping" : ""));
   require_stability(common, stability);
   const double height = cmfm::percussion_height(s.reduced.model, mode, axis, direction);
   const Eigen::Vector3d point = s.file.model.casing_reference() + height * direction;

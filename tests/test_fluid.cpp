@@ -194,6 +194,50 @@ TEST(FluidStraightPipe, UndampedModesAgreeWithDenseSolutionBelowAndBeyondDiverge
   }
 }
 
+// The library's verdict at an operating point (cmfm::assess_operating_point) on the pinned-pinned
+// pipe, whose divergence at u = pi is verified above: below it stable; beyond it unstable with a
+// real eigenvalue (a divergence) on a basis that holds the first bending pair; and unstable from
+// the full stiffness test alone on a basis without that pair (modes 3-6), whose spectrum cannot
+// show the divergence.
+TEST(FluidStraightPipe, OperatingPointVerdictBelowAndBeyondDivergence) {
+  const System system = straight_pipe(End::pinned, End::pinned, 20, FluidForceModel::combined);
+  ModalOptions options;
+  options.count = 6;
+  const ModalBasis modes = undamped_modes(system, options);
+  const ReducedModel full_basis = reduce(system, modes.shapes);
+  const ReducedModel without_first_pair = reduce(system, modes.shapes.rightCols(4));
+  const double below = mass_flow_for(0.9 * M_PI, 1.0, kWater, kTube, steel());
+  const double beyond = mass_flow_for(1.1 * M_PI, 1.0, kWater, kTube, steel());
+
+  const OperatingPointStability stable =
+      assess_operating_point(system, full_basis, {below, 0.0}, 0.0, "test");
+  EXPECT_TRUE(stable.stability.stable);
+  EXPECT_TRUE(stable.stiffness_positive_definite);
+  EXPECT_EQ(describe_instability(stable), "");
+  EXPECT_EQ(stable.basis_size, 6);
+
+  const OperatingPointStability diverged =
+      assess_operating_point(system, full_basis, {beyond, 0.0}, 0.0, "test");
+  EXPECT_FALSE(diverged.stability.stable);
+  EXPECT_FALSE(diverged.stiffness_positive_definite);
+  EXPECT_FALSE(diverged.divergence_outside_basis);
+  ASSERT_FALSE(diverged.stability.unstable.empty());
+  EXPECT_EQ(diverged.stability.unstable.front().kind, UnstableEigenvalue::Kind::divergence);
+  EXPECT_EQ(describe_instability(diverged).rfind("divergence, s = ", 0), 0u)
+      << describe_instability(diverged);
+  const control::StabilityRecord record = stability_record(diverged);
+  EXPECT_FALSE(record.stable);
+  EXPECT_EQ(record.unstable_eigenvalues.size(), diverged.stability.unstable.size());
+  EXPECT_EQ(record.max_growth_rate_1_s, diverged.stability.max_growth_rate);
+
+  const OperatingPointStability missed =
+      assess_operating_point(system, without_first_pair, {beyond, 0.0}, 0.0, "test");
+  EXPECT_TRUE(missed.stability.unstable.empty());
+  EXPECT_TRUE(missed.divergence_outside_basis);
+  EXPECT_FALSE(missed.stability.stable);
+  EXPECT_NE(describe_instability(missed).find("missed the diverged modes"), std::string::npos);
+}
+
 // The pressure term: P = p A_f alone gives p_cr A_f L^2 / EI = 4 pi^2 for clamped ends (0.5 %,
 // as above); with both, the divergence is at u^2 + p A_f L^2 / EI = 4 pi^2, since N = Phi^2 N2 + p Np
 // and for a straight pipe of fraction 1 both are the same operator times 1 / (rho_f A_f) and A_f.

@@ -18,10 +18,12 @@
 
 #include <Eigen/Core>
 #include <complex>
+#include <string>
 #include <vector>
 
 #include "cmfm/assembly.hpp"
 #include "cmfm/constants.hpp"
+#include "cmfm/control/state_space_file.hpp"
 #include "cmfm/coriolis_modes.hpp"
 #include "cmfm/reduced_model.hpp"
 
@@ -65,5 +67,43 @@ int negative_stiffness_count(const ReducedModel& reduced, const OperatingConditi
 /// frequency of the full model has gone through zero. Throws InputError for non-finite
 /// conditions.
 bool operating_stiffness_positive_definite(const System& system, const OperatingConditions& conditions);
+
+/// The verdict at an operating point from both checks: a spectrum (of the projected quadratic
+/// problem, or of a state matrix A on that basis) and the full stiffness test.
+struct OperatingPointStability {
+  Stability stability;                      ///< the spectrum's verdict, made unstable as below
+  std::string checked;                      ///< which spectrum, on which basis, with which damping
+  bool stiffness_positive_definite = true;  ///< operating_stiffness_positive_definite
+  /// The full stiffness is indefinite but the basis has no direction of negative stiffness: the
+  /// diverged modes lie outside the basis (far below the shift of the modal solver), so its
+  /// spectrum cannot show them, and the point is unstable (divergence) from the stiffness test.
+  bool divergence_outside_basis = false;
+  int basis_size = 0;  ///< m, the number of basis vectors
+  OperatingConditions conditions;
+};
+
+/// The projected quadratic problem's 2m eigenvalues and the full stiffness at `conditions`;
+/// `checked` says in words what was checked (for reports). Throws as assess_stability.
+OperatingPointStability assess_operating_point(const System& system, const ReducedModel& reduced,
+                                               const OperatingConditions& conditions,
+                                               double modal_damping_ratio, const std::string& checked);
+
+/// The eigenvalues of a state matrix A built on the basis `reduced` (what state_space writes) and
+/// the full stiffness. Throws NumericalError when the eigensolver of A does not converge.
+OperatingPointStability assess_state_matrix(const System& system, const ReducedModel& reduced,
+                                            const Eigen::MatrixXd& a, const OperatingConditions& conditions,
+                                            const std::string& checked);
+
+/// One unstable eigenvalue in words: "divergence, s = 96 rad/s (growth rate 96 1/s)" or
+/// "flutter, s = 0.5 +- 612i rad/s (growth rate 0.5 1/s at 97.4 Hz)".
+std::string describe(const UnstableEigenvalue& eigenvalue);
+
+/// What makes the point unstable, in words: its three fastest-growing eigenvalues (divergence or
+/// flutter, growth rate, frequency) and their count, or the stiffness test's divergence. "" for a
+/// stable point.
+std::string describe_instability(const OperatingPointStability& verdict);
+
+/// The verdict as the state-space file records it.
+control::StabilityRecord stability_record(const OperatingPointStability& verdict);
 
 }  // namespace cmfm
