@@ -19,11 +19,6 @@ using json = nlohmann::json;
 using cli::matrix_json;
 using Complex = std::complex<double>;
 
-// Mass flow used for the sensitivity when the operating flow is zero: small enough for the
-// linear regime of any meter (Delta t is linear in Phi up to far larger flows), large enough
-// that Delta phi stays far above round-off.
-constexpr double kProbeFlow = 1e-6;
-
 // Modes listed (coriolis) or followed (sweep) without --count, if the model has that many.
 constexpr int kDefaultCount = 6;
 
@@ -34,10 +29,8 @@ json complex_json(Complex value) {
 double modal_damping_ratio(const cmfm::ModelFile& file, const BasisArgs& args) {
   if (!args.modal_damping)
     return 0.0;
-  if (file.modal_damping.damping_ratio)
-    return *file.modal_damping.damping_ratio;
-  if (file.modal_damping.quality_factor)
-    return 1.0 / (2.0 * *file.modal_damping.quality_factor);
+  if (const std::optional<double> ratio = file.modal_damping.ratio())
+    return *ratio;
   throw cmfm::InputError("--modal-damping", "the model file has no damping: {modal: ...}",
                          "add 'damping: {modal: {Q: 1000}}' to the model, or leave out --modal-damping");
 }
@@ -118,13 +111,7 @@ std::string degenerate_warning(const cmfm::ObservedMode& observed, const SensorR
   return what + "; " + fix;
 }
 
-// The phase analysis of mode `index` (0-based) of `modes`.
-struct PhaseResult {
-  cmfm::ObservedMode observed;
-  cmfm::PhaseDifference phase;
-  double sensitivity_flow = 0;  // the flow the sensitivity comes from
-  cmfm::PhaseDifference sensitivity_phase;
-};
+using PhaseResult = cmfm::ModeReading;
 
 json phase_json(const PhaseResult& result) {
   const cmfm::PhaseDifference& p = result.phase;
@@ -147,44 +134,27 @@ json phase_json(const PhaseResult& result) {
       {"sensitivity_s_per_kg_s", s.time_lag_sensitivity}};
 }
 
-// The mode that `pick` chooses among the modes at flow Phi, and (at Phi or, for Phi = 0, at the
-// probe flow) its phase difference.
-template <class Solve, class Pick>
-PhaseResult analyse(Solve&& solve, Pick&& pick, double flow, const SensorRows& sensors,
-                    const cmfm::SparseMatrix& mass, const StabilityReport& stability, int mode,
-                    std::vector<cmfm::CoriolisMode>* modes_out) {
-  auto at = [&](double phi) {
-    std::vector<cmfm::CoriolisMode> modes = solve(phi);
-    const int index = pick(modes);
-    cmfm::ObservedMode observed = cmfm::observe_mode(modes, index, sensors.rows[0], sensors.rows[1], mass);
-    return std::make_pair(std::move(modes), std::move(observed));
-  };
-  PhaseResult result;
-  auto [modes, observed] = at(flow);
-  result.observed = observed;
-  // A mode without frequency (or that the sensors no longer see) at an unstable point has
-  // diverged: say so (exit 1), not that the input asked for a mode without frequency.
-  const std::string which = "mode " + std::to_string(mode);
-  if (!(observed.mode.omega() > 0))
-    require_stable_for(stability,
-                       which + " has no frequency there (omega = 0), so no phase difference or time lag");
+// --mode beyond the modes a solve found: a command-line error at any operating point.
+class TooFewModes : public cmfm::InputError {
+ public:
+  using cmfm::InputError::InputError;
+};
+
+// The library's reading of the mode that `pick` chooses; where it has no phase difference at an
+// unstable point, the mode has diverged: said so (exit 1), not that the input asked for a mode
+// without frequency.
+PhaseResult analyse(const cmfm::CoriolisModeSolve& solve, const cmfm::CoriolisModePick& pick, double flow,
+                    const SensorRows& sensors, const cmfm::SparseMatrix& mass,
+                    const StabilityReport& stability, int mode) {
   try {
-    result.phase = cmfm::phase_difference(observed.mode, sensors.rows[0], sensors.rows[1], flow);
+    return cmfm::read_mode(solve, pick, flow, sensors.rows[0], sensors.rows[1], mass);
+  } catch (const TooFewModes&) {
+    throw;  // the command line asked for more modes than the solve has, stable or not
   } catch (const cmfm::InputError& error) {
-    require_stable_for(stability, which + " has no phase difference there: " + error.problem());
+    require_stable_for(stability,
+                       "mode " + std::to_string(mode) + " has no phase difference there: " + error.problem());
     throw;
   }
-  result.sensitivity_flow = flow != 0 ? flow : kProbeFlow;
-  if (flow != 0) {
-    result.sensitivity_phase = result.phase;
-  } else {
-    const auto probe = at(kProbeFlow);
-    result.sensitivity_phase =
-        cmfm::phase_difference(probe.second.mode, sensors.rows[0], sensors.rows[1], kProbeFlow);
-  }
-  if (modes_out)
-    *modes_out = std::move(modes);
-  return result;
 }
 
 json modes_json(const std::vector<cmfm::CoriolisMode>& modes) {
@@ -326,9 +296,9 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
     if (args.method != "sparse") {
       auto pick = [&](const std::vector<cmfm::CoriolisMode>& modes) {
         if (index >= static_cast<int>(modes.size())) {
-          throw cmfm::InputError("--mode " + std::to_string(args.mode),
-                                 "only " + std::to_string(modes.size()) + " modes were found",
-                                 "ask for a lower mode or a larger basis (--basis)");
+          throw TooFewModes("--mode " + std::to_string(args.mode),
+                            "only " + std::to_string(modes.size()) + " modes were found",
+                            "ask for a lower mode or a larger basis (--basis)");
         }
         return index;
       };
@@ -336,7 +306,8 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
           [&](double phi) {
             return cmfm::coriolis_modes(reduced->model, {phi, pressure}, options);
           },
-          pick, flow, sensors, system.mass.free, *stability, args.mode, &projected_modes);
+          pick, flow, sensors, system.mass.free, *stability, args.mode);
+      projected_modes = projected->modes;
     }
     projection_seconds = seconds_since(start);
     out["basis"] = basis_json(*reduced);
@@ -373,19 +344,14 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
     // The sparse solve returns the modes nearest the target: mode k is the one nearest the k-th
     // undamped frequency.
     auto pick = [&](const std::vector<cmfm::CoriolisMode>& modes) {
-      int nearest = 0;
-      for (int i = 1; i < static_cast<int>(modes.size()); ++i) {
-        if (std::abs(modes[static_cast<std::size_t>(i)].frequency_hz() - options.target_hz) <
-            std::abs(modes[static_cast<std::size_t>(nearest)].frequency_hz() - options.target_hz))
-          nearest = i;
-      }
-      return nearest;
+      return cmfm::nearest_mode(modes, options.target_hz);
     };
     sparse = analyse(
         [&](double phi) {
           return cmfm::coriolis_modes_sparse(system, {phi, pressure}, options, progress.callback());
         },
-        pick, flow, sensors, system.mass.free, *stability, args.mode, &sparse_modes);
+        pick, flow, sensors, system.mass.free, *stability, args.mode);
+    sparse_modes = sparse->modes;
     sparse_seconds = seconds_since(start);
   }
   out["stable"] = stability->stability.stable;

@@ -58,16 +58,15 @@ Eigen::Vector3d parse_point(const std::string& option, const std::string& text) 
 std::optional<double> damping_ratio(const cmfm::ModelFile& file, const std::string& text,
                                     std::string& described) {
   if (text.empty()) {
-    if (file.modal_damping.damping_ratio) {
-      described = "modal, zeta = " + std::to_string(*file.modal_damping.damping_ratio) + " (model file)";
-      return file.modal_damping.damping_ratio;
+    const cmfm::ModalDamping& modal = file.modal_damping;
+    if (modal.ratio()) {
+      described = (modal.damping_ratio ? "modal, zeta = " + std::to_string(*modal.damping_ratio)
+                                       : "modal, Q = " + std::to_string(*modal.quality_factor)) +
+                  " (model file)";
+    } else {
+      described = "assembled (Rayleigh and dampers), projected";
     }
-    if (file.modal_damping.quality_factor) {
-      described = "modal, Q = " + std::to_string(*file.modal_damping.quality_factor) + " (model file)";
-      return 1.0 / (2.0 * *file.modal_damping.quality_factor);
-    }
-    described = "assembled (Rayleigh and dampers), projected";
-    return std::nullopt;
+    return modal.ratio();
   }
   if (text == "rayleigh") {
     described = "assembled (Rayleigh and dampers), projected";

@@ -44,11 +44,20 @@ struct LoadOptions {
   double max_elements = 2e5;
 };
 
-/// Operating point of the meter: mass flow [kg/s] and gauge pressure [Pa].
-/// Modal damping for reduced models: a quality factor Q per mode (zeta = 1 / (2 Q)).
+/// Modal damping for reduced models (`damping: {modal: {Q: ...}}` or `{zeta: ...}`): the same
+/// quality factor Q, or damping ratio zeta = 1 / (2 Q), for every mode. The loader refuses both.
 struct ModalDamping {
   std::optional<double> quality_factor;
   std::optional<double> damping_ratio;
+
+  /// zeta of every mode: damping_ratio, or 1 / (2 quality_factor); unset when neither is given.
+  std::optional<double> ratio() const {
+    if (damping_ratio)
+      return damping_ratio;
+    if (quality_factor)
+      return 1.0 / (2.0 * *quality_factor);
+    return std::nullopt;
+  }
 };
 
 /// A model file, loaded.

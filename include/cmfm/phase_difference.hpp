@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <complex>
+#include <functional>
 #include <vector>
 
 #include "cmfm/assembly.hpp"
@@ -63,5 +64,37 @@ struct PhaseDifference {
 /// the mode has no frequency (omega = 0).
 PhaseDifference phase_difference(const CoriolisMode& mode, const Eigen::RowVectorXd& first_sensor,
                                  const Eigen::RowVectorXd& second_sensor, double mass_flow);
+
+/// The mass flow [kg/s] at which read_mode takes the flow sensitivity of a meter at zero flow:
+/// small enough for the linear regime of any meter (dt is linear in Phi up to far larger flows),
+/// large enough that dphi stays far above round-off.
+inline constexpr double kProbeMassFlow = 1e-6;
+
+/// What the meter reads from one mode at a mass flow.
+struct ModeReading {
+  ObservedMode observed;              ///< the mode picked at the flow, as the sensors see it
+  PhaseDifference phase;              ///< its phase difference at the flow
+  double sensitivity_flow = 0.0;      ///< the flow the sensitivity is taken at [kg/s]
+  PhaseDifference sensitivity_phase;  ///< at sensitivity_flow (phase when the flow is not 0)
+  std::vector<CoriolisMode> modes;    ///< every mode solved at the flow
+};
+
+/// The modes at a mass flow (the projected or the sparse quadratic eigenproblem).
+using CoriolisModeSolve = std::function<std::vector<CoriolisMode>(double mass_flow)>;
+/// Which of the solved modes is the one read (an index into them).
+using CoriolisModePick = std::function<int(const std::vector<CoriolisMode>&)>;
+
+/// Solves at `mass_flow`, picks the mode, observes it with the two sensors (observe_mode) and takes
+/// its phase difference there; the flow sensitivity dphi / Phi comes from the same solve, or at
+/// zero flow (where dphi / Phi is 0 / 0) from a second solve at kProbeMassFlow. Throws what
+/// `solve`, `pick`, observe_mode and phase_difference throw (InputError for a mode without
+/// frequency or one a sensor does not see).
+ModeReading read_mode(const CoriolisModeSolve& solve, const CoriolisModePick& pick, double mass_flow,
+                      const Eigen::RowVectorXd& first_sensor, const Eigen::RowVectorXd& second_sensor,
+                      const SparseMatrix& mass);
+
+/// The index of the mode whose frequency is nearest `target_hz` (the first of equals): how the
+/// modes of a sparse solve near a target are matched to an undamped mode. -1 for no modes.
+int nearest_mode(const std::vector<CoriolisMode>& modes, double target_hz);
 
 }  // namespace cmfm

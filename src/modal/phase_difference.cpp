@@ -139,4 +139,34 @@ PhaseDifference phase_difference(const CoriolisMode& mode, const Eigen::RowVecto
   return out;
 }
 
+ModeReading read_mode(const CoriolisModeSolve& solve, const CoriolisModePick& pick, double mass_flow,
+                      const Eigen::RowVectorXd& first_sensor, const Eigen::RowVectorXd& second_sensor,
+                      const SparseMatrix& mass) {
+  const auto observe = [&](const std::vector<CoriolisMode>& modes) {
+    return observe_mode(modes, pick(modes), first_sensor, second_sensor, mass);
+  };
+  ModeReading out;
+  out.modes = solve(mass_flow);
+  out.observed = observe(out.modes);
+  out.phase = phase_difference(out.observed.mode, first_sensor, second_sensor, mass_flow);
+  out.sensitivity_flow = mass_flow != 0 ? mass_flow : kProbeMassFlow;
+  if (mass_flow != 0) {
+    out.sensitivity_phase = out.phase;
+  } else {
+    const ObservedMode probe = observe(solve(kProbeMassFlow));
+    out.sensitivity_phase = phase_difference(probe.mode, first_sensor, second_sensor, kProbeMassFlow);
+  }
+  return out;
+}
+
+int nearest_mode(const std::vector<CoriolisMode>& modes, double target_hz) {
+  int nearest = modes.empty() ? -1 : 0;
+  for (int i = 1; i < static_cast<int>(modes.size()); ++i) {
+    if (std::abs(modes[static_cast<std::size_t>(i)].frequency_hz() - target_hz) <
+        std::abs(modes[static_cast<std::size_t>(nearest)].frequency_hz() - target_hz))
+      nearest = i;
+  }
+  return nearest;
+}
+
 }  // namespace cmfm
