@@ -13,20 +13,22 @@ namespace {
 
 // Throws unless value is finite and > 0 (or >= 0 when zero_allowed).
 void require_positive(double value, const std::string& where, const std::string& what,
-                      const std::string& unit, bool zero_allowed = false) {
+                      const std::string& unit, bool zero_allowed = false, const Entity& entity = {}) {
   const bool ok = std::isfinite(value) && (zero_allowed ? value >= 0 : value > 0);
   if (!ok) {
     throw InputError(
         where,
         what + " is " + detail::format_number(value) + " " + unit + " but must be " +
             (zero_allowed ? "zero or positive" : "positive") + " and finite",
-        "give a " + std::string(zero_allowed ? "non-negative" : "positive") + " value in SI units");
+        "give a " + std::string(zero_allowed ? "non-negative" : "positive") + " value in SI units", entity);
   }
 }
 
-void require_finite(const Vector3& v, const std::string& where, const std::string& what) {
+void require_finite(const Vector3& v, const std::string& where, const std::string& what,
+                    const Entity& entity = {}) {
   if (!v.allFinite())
-    throw InputError(where, what + " has a non-finite component", "give finite coordinates in metres");
+    throw InputError(where, what + " has a non-finite component", "give finite coordinates in metres",
+                     entity);
 }
 
 }  // namespace
@@ -153,9 +155,11 @@ void Section::validate() const {
 std::size_t Model::add_node(const std::string& name, const Vector3& position) {
   if (name.empty())
     throw InputError("node " + std::to_string(nodes_.size()), "has no name", "give every node a unique name");
-  require_finite(position, "node '" + name + "'", "position");
+  const Entity entity{Entity::Kind::node, name};
+  require_finite(position, "node '" + name + "'", "position", entity);
   if (!node_names_.emplace(name, nodes_.size()).second) {
-    throw InputError("node '" + name + "'", "the name is used twice", "give every node a unique name");
+    throw InputError("node '" + name + "'", "the name is used twice", "give every node a unique name",
+                     entity);
   }
   nodes_.push_back({name, position});
   fixed_.push_back({false, false, false, false, false, false});
@@ -164,30 +168,31 @@ std::size_t Model::add_node(const std::string& name, const Vector3& position) {
 }
 
 namespace {
-template <class Entity>
-std::size_t add_named(std::vector<Entity>& list, std::unordered_map<std::string, std::size_t>& names,
-                      const Entity& entity, const std::string& name, const std::string& kind) {
+template <class Part>
+std::size_t add_named(std::vector<Part>& list, std::unordered_map<std::string, std::size_t>& names,
+                      const Part& part, const std::string& name, const std::string& kind,
+                      Entity::Kind entity_kind) {
   if (name.empty())
     throw InputError(kind + " " + std::to_string(list.size()), "has no name",
                      "give every " + kind + " a unique name");
-  entity.validate();
+  part.validate();
   if (!names.emplace(name, list.size()).second) {
     throw InputError(kind + " '" + name + "'", "the name is used twice",
-                     "give every " + kind + " a unique name");
+                     "give every " + kind + " a unique name", {entity_kind, name});
   }
-  list.push_back(entity);
+  list.push_back(part);
   return list.size() - 1;
 }
 }  // namespace
 
 std::size_t Model::add_material(const Material& material) {
-  return add_named(materials_, material_names_, material, material.name, "material");
+  return add_named(materials_, material_names_, material, material.name, "material", Entity::Kind::material);
 }
 std::size_t Model::add_section(const Section& section) {
-  return add_named(sections_, section_names_, section, section.name(), "section");
+  return add_named(sections_, section_names_, section, section.name(), "section", Entity::Kind::section);
 }
 std::size_t Model::add_fluid(const Fluid& fluid) {
-  return add_named(fluids_, fluid_names_, fluid, fluid.name, "fluid");
+  return add_named(fluids_, fluid_names_, fluid, fluid.name, "fluid", Entity::Kind::fluid);
 }
 
 void Model::set_fluid_density(std::size_t fluid, double density) {
@@ -205,29 +210,31 @@ void Model::claim_element_name(const std::string& name) {
   if (name.empty())
     throw InputError("element", "has no name", "give every element a unique name");
   if (!element_names_.insert(name).second) {
-    throw InputError("element '" + name + "'", "the name is used twice", "give every element a unique name");
+    throw InputError("element '" + name + "'", "the name is used twice", "give every element a unique name",
+                     {Entity::Kind::element, name});
   }
 }
 
-void Model::check_node(std::size_t node, const std::string& who) const {
+void Model::check_node(std::size_t node, const std::string& who, const Entity& entity) const {
   if (node >= nodes_.size()) {
     throw InputError(who,
                      "refers to node index " + std::to_string(node) + ", which is not defined (" +
                          std::to_string(nodes_.size()) + " nodes)",
-                     "add the node before the element");
+                     "add the node before the element", entity);
   }
 }
 
 void Model::check_beam(const Beam& beam, const std::string& kind) const {
   const std::string who = kind + " '" + beam.name + "'";
-  check_node(beam.nodes[0], who);
-  check_node(beam.nodes[1], who);
+  const Entity entity{Entity::Kind::element, beam.name};
+  check_node(beam.nodes[0], who, entity);
+  check_node(beam.nodes[1], who, entity);
   if (beam.section >= sections_.size())
-    throw InputError(who, "refers to an undefined section", "add the section first");
+    throw InputError(who, "refers to an undefined section", "add the section first", entity);
   if (beam.material >= materials_.size())
-    throw InputError(who, "refers to an undefined material", "add the material first");
+    throw InputError(who, "refers to an undefined material", "add the material first", entity);
   if (!beam.orientation.allFinite())
-    throw InputError(who, "orientation vector is not finite", "give a finite vector");
+    throw InputError(who, "orientation vector is not finite", "give a finite vector", entity);
   // beam_frame() rejects coincident nodes and an orientation parallel to the axis.
   const Vector3& a = nodes_[beam.nodes[0]].position;
   const Vector3& b = nodes_[beam.nodes[1]].position;
@@ -236,14 +243,15 @@ void Model::check_beam(const Beam& beam, const std::string& kind) const {
     throw InputError(who,
                      "has zero length: nodes '" + nodes_[beam.nodes[0]].name + "' and '" +
                          nodes_[beam.nodes[1]].name + "' are at the same position",
-                     "connect two distinct points, or use a rigid link or bushing for coincident nodes");
+                     "connect two distinct points, or use a rigid link or bushing for coincident nodes",
+                     entity);
   }
   const Vector3 axis = (b - a).normalized();
   const double orientation_norm = beam.orientation.norm();
   if (orientation_norm == 0.0 || axis.cross(beam.orientation / orientation_norm).norm() < 1e-6) {
-    throw InputError(
-        who, "orientation vector is parallel to the element axis",
-        "give an orientation vector (the local y direction) that is not parallel to the element");
+    throw InputError(who, "orientation vector is parallel to the element axis",
+                     "give an orientation vector (the local y direction) that is not parallel to the element",
+                     entity);
   }
 }
 
@@ -257,13 +265,14 @@ std::size_t Model::add_beam(const Beam& beam) {
 std::size_t Model::add_tube(const Beam& beam, std::size_t fluid, double flow_fraction) {
   check_beam(beam, "tube");
   const std::string who = "tube '" + beam.name + "'";
+  const Entity entity{Entity::Kind::element, beam.name};
   if (fluid >= fluids_.size())
-    throw InputError(who, "refers to an undefined fluid", "add the fluid first");
+    throw InputError(who, "refers to an undefined fluid", "add the fluid first", entity);
   if (!(sections_[beam.section].bore_area() > 0)) {
     throw InputError(who, "section '" + sections_[beam.section].name() + "' has no bore",
-                     "use a circular tube section or give the generic section a bore area");
+                     "use a circular tube section or give the generic section a bore area", entity);
   }
-  require_positive(flow_fraction, who, "flow fraction", "", true);
+  require_positive(flow_fraction, who, "flow fraction", "", true, entity);
   claim_element_name(beam.name);
   tubes_.push_back({beam, fluid, flow_fraction});
   return tubes_.size() - 1;
@@ -271,16 +280,17 @@ std::size_t Model::add_tube(const Beam& beam, std::size_t fluid, double flow_fra
 
 std::size_t Model::add_truss(const Truss& truss) {
   const std::string who = "truss '" + truss.name + "'";
-  check_node(truss.nodes[0], who);
-  check_node(truss.nodes[1], who);
+  const Entity entity{Entity::Kind::element, truss.name};
+  check_node(truss.nodes[0], who, entity);
+  check_node(truss.nodes[1], who, entity);
   if (truss.section >= sections_.size())
-    throw InputError(who, "refers to an undefined section", "add the section first");
+    throw InputError(who, "refers to an undefined section", "add the section first", entity);
   if (truss.material >= materials_.size())
-    throw InputError(who, "refers to an undefined material", "add the material first");
+    throw InputError(who, "refers to an undefined material", "add the material first", entity);
   const Vector3& ta = nodes_[truss.nodes[0]].position;
   const Vector3& tb = nodes_[truss.nodes[1]].position;
   if ((tb - ta).norm() <= 1e-9 * std::max(ta.norm(), tb.norm())) {
-    throw InputError(who, "has zero length", "connect two distinct points");
+    throw InputError(who, "has zero length", "connect two distinct points", entity);
   }
   claim_element_name(truss.name);
   trusses_.push_back(truss);
@@ -289,20 +299,22 @@ std::size_t Model::add_truss(const Truss& truss) {
 
 std::size_t Model::add_rigid_body(const RigidBody& body) {
   const std::string who = "rigid body '" + body.name + "'";
-  check_node(body.node, who);
-  require_positive(body.mass, who, "mass", "kg", true);
+  const Entity entity{Entity::Kind::element, body.name};
+  check_node(body.node, who, entity);
+  require_positive(body.mass, who, "mass", "kg", true, entity);
   if (!body.inertia.allFinite() || !body.center_of_mass.allFinite()) {
-    throw InputError(who, "inertia or centre of mass is not finite", "give finite values in SI units");
+    throw InputError(who, "inertia or centre of mass is not finite", "give finite values in SI units",
+                     entity);
   }
   if ((body.inertia - body.inertia.transpose()).norm() > 1e-12 * body.inertia.norm()) {
-    throw InputError(who, "inertia tensor is not symmetric", "give a symmetric 3x3 inertia tensor");
+    throw InputError(who, "inertia tensor is not symmetric", "give a symmetric 3x3 inertia tensor", entity);
   }
   const Eigen::SelfAdjointEigenSolver<Matrix3> principal(body.inertia);
   if (principal.eigenvalues().minCoeff() < -1e-12 * body.inertia.norm()) {
     throw InputError(who,
                      "inertia tensor has a negative principal moment " +
                          detail::format_number(principal.eigenvalues().minCoeff()) + " kg m^2",
-                     "give a positive semi-definite inertia tensor about the centre of mass");
+                     "give a positive semi-definite inertia tensor about the centre of mass", entity);
   }
   claim_element_name(body.name);
   rigid_bodies_.push_back(body);
@@ -311,34 +323,37 @@ std::size_t Model::add_rigid_body(const RigidBody& body) {
 
 std::size_t Model::add_bushing(const Bushing& bushing) {
   const std::string who = "bushing '" + bushing.name + "'";
-  check_node(bushing.nodes[0], who);
-  check_node(bushing.nodes[1], who);
+  const Entity entity{Entity::Kind::element, bushing.name};
+  check_node(bushing.nodes[0], who, entity);
+  check_node(bushing.nodes[1], who, entity);
   if (bushing.nodes[0] == bushing.nodes[1])
-    throw InputError(who, "connects a node to itself", "connect two different nodes");
+    throw InputError(who, "connects a node to itself", "connect two different nodes", entity);
   if (!bushing.stiffness.allFinite() || !bushing.damping.allFinite() || !bushing.frame.allFinite()) {
-    throw InputError(who, "has a non-finite stiffness, damping or frame", "give finite values in SI units");
+    throw InputError(who, "has a non-finite stiffness, damping or frame", "give finite values in SI units",
+                     entity);
   }
   if ((bushing.frame.transpose() * bushing.frame - Matrix3::Identity()).norm() > 1e-9 ||
       bushing.frame.determinant() < 0) {
     throw InputError(who, "frame is not a rotation matrix",
-                     "give orthonormal, right-handed local axes as columns");
+                     "give orthonormal, right-handed local axes as columns", entity);
   }
   for (const auto* matrix : {&bushing.stiffness, &bushing.damping}) {
     const char* what = matrix == &bushing.stiffness ? "stiffness" : "damping";
     const double scale = std::max(matrix->norm(), 1e-300);
     if ((*matrix - matrix->transpose()).norm() > 1e-12 * scale) {
-      throw InputError(who, std::string(what) + " matrix is not symmetric", "give a symmetric 6x6 matrix");
+      throw InputError(who, std::string(what) + " matrix is not symmetric", "give a symmetric 6x6 matrix",
+                       entity);
     }
     const Eigen::SelfAdjointEigenSolver<Matrix6> spectrum(*matrix);
     if (spectrum.eigenvalues().minCoeff() < -1e-12 * scale) {
       throw InputError(who,
                        std::string(what) + " matrix is not positive semi-definite (eigenvalue " +
                            detail::format_number(spectrum.eigenvalues().minCoeff()) + ")",
-                       "give non-negative stiffness and damping values");
+                       "give non-negative stiffness and damping values", entity);
     }
   }
   if (bushing.location && !bushing.location->allFinite())
-    throw InputError(who, "location is not finite", "give finite coordinates");
+    throw InputError(who, "location is not finite", "give finite coordinates", entity);
   claim_element_name(bushing.name);
   bushings_.push_back(bushing);
   return bushings_.size() - 1;
@@ -346,16 +361,17 @@ std::size_t Model::add_bushing(const Bushing& bushing) {
 
 std::size_t Model::add_rigid_link(const RigidLink& link) {
   const std::string who = "rigid link '" + link.name + "'";
-  check_node(link.master, who);
-  check_node(link.slave, who);
+  const Entity entity{Entity::Kind::element, link.name};
+  check_node(link.master, who, entity);
+  check_node(link.slave, who, entity);
   if (link.master == link.slave)
-    throw InputError(who, "links a node to itself", "link two different nodes");
+    throw InputError(who, "links a node to itself", "link two different nodes", entity);
   for (const RigidLink& other : rigid_links_) {
     if (other.slave == link.slave) {
       throw InputError(
           who,
           "node '" + nodes_[link.slave].name + "' is already the slave of rigid link '" + other.name + "'",
-          "a node can follow one master only; link it to the same master chain instead");
+          "a node can follow one master only; link it to the same master chain instead", entity);
     }
   }
   claim_element_name(link.name);
@@ -363,49 +379,52 @@ std::size_t Model::add_rigid_link(const RigidLink& link) {
   return rigid_links_.size() - 1;
 }
 
-void Model::check_attachment(const Attachment& attachment, const std::string& who) const {
+void Model::check_attachment(const Attachment& attachment, const std::string& who,
+                             const Entity& entity) const {
   if (attachment.node)
-    check_node(*attachment.node, who);
+    check_node(*attachment.node, who, entity);
   if (!attachment.offset.allFinite())
-    throw InputError(who, "point offset is not finite", "give finite coordinates in metres");
+    throw InputError(who, "point offset is not finite", "give finite coordinates in metres", entity);
 }
 
-void Model::claim_signal_name(const std::string& name, const std::string& kind) {
+void Model::claim_signal_name(const std::string& name, const std::string& kind, Entity::Kind entity_kind) {
   if (name.empty())
     throw InputError(kind, "has no name", "give every " + kind + " a unique name");
   if (!signal_names_.insert(name).second) {
     throw InputError(kind + " '" + name + "'", "the name is used twice",
-                     "give actuators, sensors, inputs and outputs distinct names");
+                     "give actuators, sensors, inputs and outputs distinct names", {entity_kind, name});
   }
 }
 
 namespace {
-Vector3 unit_direction(const Vector3& direction, const std::string& who) {
+Vector3 unit_direction(const Vector3& direction, const std::string& who, const Entity& entity) {
   const double norm = direction.norm();
   if (!std::isfinite(norm) || norm == 0.0)
-    throw InputError(who, "direction is zero or not finite", "give a non-zero direction vector");
+    throw InputError(who, "direction is zero or not finite", "give a non-zero direction vector", entity);
   return direction / norm;
 }
 }  // namespace
 
 std::size_t Model::add_actuator(const Actuator& actuator) {
   const std::string who = "actuator '" + actuator.name + "'";
-  check_attachment(actuator.on, who);
-  check_attachment(actuator.reaction, who);
+  const Entity entity{Entity::Kind::actuator, actuator.name};
+  check_attachment(actuator.on, who, entity);
+  check_attachment(actuator.reaction, who, entity);
   Actuator stored = actuator;
-  stored.direction = unit_direction(actuator.direction, who);
-  claim_signal_name(actuator.name, "actuator");
+  stored.direction = unit_direction(actuator.direction, who, entity);
+  claim_signal_name(actuator.name, "actuator", Entity::Kind::actuator);
   actuators_.push_back(stored);
   return actuators_.size() - 1;
 }
 
 std::size_t Model::add_sensor(const Sensor& sensor) {
   const std::string who = "sensor '" + sensor.name + "'";
-  check_attachment(sensor.point, who);
-  check_attachment(sensor.reference, who);
+  const Entity entity{Entity::Kind::sensor, sensor.name};
+  check_attachment(sensor.point, who, entity);
+  check_attachment(sensor.reference, who, entity);
   Sensor stored = sensor;
-  stored.direction = unit_direction(sensor.direction, who);
-  claim_signal_name(sensor.name, "sensor");
+  stored.direction = unit_direction(sensor.direction, who, entity);
+  claim_signal_name(sensor.name, "sensor", Entity::Kind::sensor);
   sensors_.push_back(stored);
   return sensors_.size() - 1;
 }
@@ -413,33 +432,34 @@ std::size_t Model::add_sensor(const Sensor& sensor) {
 namespace {
 template <class Signals>
 void check_terms(const Combination& combination, const Signals& signals, const std::string& kind,
-                 const std::string& term_kind) {
+                 const std::string& term_kind, Entity::Kind entity_kind) {
   const std::string who = kind + " '" + combination.name + "'";
+  const Entity entity{entity_kind, combination.name};
   if (combination.terms.empty())
-    throw InputError(who, "has no terms", "give at least one " + term_kind + " and its weight");
+    throw InputError(who, "has no terms", "give at least one " + term_kind + " and its weight", entity);
   for (const auto& [name, weight] : combination.terms) {
     bool found = false;
     for (const auto& signal : signals)
       found = found || signal.name == name;
     if (!found)
       throw InputError(who, "refers to " + term_kind + " '" + name + "', which is not defined",
-                       "define the " + term_kind + " first");
+                       "define the " + term_kind + " first", entity);
     if (!std::isfinite(weight))
-      throw InputError(who, "weight of '" + name + "' is not finite", "give a finite weight");
+      throw InputError(who, "weight of '" + name + "' is not finite", "give a finite weight", entity);
   }
 }
 }  // namespace
 
 std::size_t Model::add_input(const Combination& input) {
-  check_terms(input, actuators_, "input", "actuator");
-  claim_signal_name(input.name, "input");
+  check_terms(input, actuators_, "input", "actuator", Entity::Kind::input);
+  claim_signal_name(input.name, "input", Entity::Kind::input);
   inputs_.push_back(input);
   return inputs_.size() - 1;
 }
 
 std::size_t Model::add_output(const Combination& output) {
-  check_terms(output, sensors_, "output", "sensor");
-  claim_signal_name(output.name, "output");
+  check_terms(output, sensors_, "output", "sensor", Entity::Kind::output);
+  claim_signal_name(output.name, "output", Entity::Kind::output);
   outputs_.push_back(output);
   return outputs_.size() - 1;
 }
@@ -454,7 +474,7 @@ void Model::fix(std::size_t node, const std::vector<Direction>& directions) {
       if (index < 0 || index > 5) {
         throw InputError("support of node '" + nodes_[node].name + "'",
                          "direction " + std::to_string(index) + " does not exist",
-                         "use Direction::ux ... Direction::rz");
+                         "use Direction::ux ... Direction::rz", {Entity::Kind::node, nodes_[node].name});
       }
       fixed_[node][index] = true;
     }
@@ -510,7 +530,8 @@ double Model::fluid_mass() const {
 std::size_t Model::node_index(const std::string& name) const {
   const auto it = node_names_.find(name);
   if (it == node_names_.end())
-    throw InputError("node '" + name + "'", "is not defined", "define the node before referring to it");
+    throw InputError("node '" + name + "'", "is not defined", "define the node before referring to it",
+                     {Entity::Kind::node, name});
   return it->second;
 }
 

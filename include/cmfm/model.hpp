@@ -29,6 +29,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "cmfm/error.hpp"
 #include "cmfm/material.hpp"
 #include "cmfm/section.hpp"
 #include "cmfm/transducers.hpp"
@@ -182,10 +183,11 @@ class Model {
 
  private:
   void claim_element_name(const std::string& name);
-  void check_node(std::size_t node, const std::string& who) const;
+  // `who` and `entity` name the part that refers to the node, for the error.
+  void check_node(std::size_t node, const std::string& who, const Entity& entity = {}) const;
   void check_beam(const Beam& beam, const std::string& kind) const;
-  void check_attachment(const Attachment& attachment, const std::string& who) const;
-  void claim_signal_name(const std::string& name, const std::string& kind);
+  void check_attachment(const Attachment& attachment, const std::string& who, const Entity& entity) const;
+  void claim_signal_name(const std::string& name, const std::string& kind, Entity::Kind entity_kind);
 
   std::vector<Node> nodes_;
   std::vector<Material> materials_;

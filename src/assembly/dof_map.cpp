@@ -51,9 +51,9 @@ DofMap::DofMap(const Model& model) {
     if (link_master[i] < 0) {
       if (casing[i]) {
         if (any_fixed(i)) {
-          throw InputError("node '" + nodes[i].name + "'",
-                           "is both attached to the casing and fixed to the ground",
-                           "remove the support or the casing attachment");
+          throw InputError(
+              "node '" + nodes[i].name + "'", "is both attached to the casing and fixed to the ground",
+              "remove the support or the casing attachment", {Entity::Kind::node, nodes[i].name});
         }
         kind_[i] = NodeKind::casing;
         transfer_[i] = rigid_transfer(model.casing_reference(), nodes[i].position);
@@ -65,7 +65,7 @@ DofMap::DofMap(const Model& model) {
     if (any_fixed(i) || casing[i]) {
       throw InputError("node '" + nodes[i].name + "'",
                        "is the slave of a rigid link and also fixed or attached to the casing",
-                       "fix or attach its master node instead");
+                       "fix or attach its master node instead", {Entity::Kind::node, nodes[i].name});
     }
     // Walk up the chain of rigid links: u_i = G u_root, composing rigid transfers.
     std::size_t root = i;
@@ -74,7 +74,8 @@ DofMap::DofMap(const Model& model) {
       root = static_cast<std::size_t>(link_master[root]);
       if (++steps > n) {
         throw InputError("node '" + nodes[i].name + "'", "lies on a loop of rigid links",
-                         "make the rigid links a tree: every chain must end at a node that is not a slave");
+                         "make the rigid links a tree: every chain must end at a node that is not a slave",
+                         {Entity::Kind::node, nodes[i].name});
       }
     }
     master_[i] = root;

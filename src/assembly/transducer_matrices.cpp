@@ -15,7 +15,7 @@ struct PointRow {
 };
 
 PointRow point_row(const Model& model, const System& system, const Attachment& point,
-                   const Vector3& direction, const std::string& who) {
+                   const Vector3& direction, const std::string& who, const Entity& entity) {
   const DofMap& dofs = system.dofs;
   PointRow row{Eigen::RowVectorXd::Zero(static_cast<Eigen::Index>(dofs.size()))};
   if (point.on_casing()) {
@@ -36,7 +36,7 @@ PointRow point_row(const Model& model, const System& system, const Attachment& p
         return row;
       }
       throw InputError(who, "is attached to node '" + model.nodes()[node].name + "', which no element uses",
-                       "attach it to a node of the structure");
+                       "attach it to a node of the structure", entity);
     case DofMap::NodeKind::casing:
       row.casing = on_node * dofs.transfer(node);
       return row;
@@ -58,10 +58,11 @@ PointRow point_row(const Model& model, const System& system, const Attachment& p
 
 // Relative reading d . (u_P - u_Q), or the absolute one d . u_P without a reference.
 PointRow pair_row(const Model& model, const System& system, const Attachment& point,
-                  const Attachment* reference, const Vector3& direction, const std::string& who) {
-  PointRow row = point_row(model, system, point, direction, who);
+                  const Attachment* reference, const Vector3& direction, const std::string& who,
+                  const Entity& entity) {
+  PointRow row = point_row(model, system, point, direction, who, entity);
   if (reference) {
-    const PointRow other = point_row(model, system, *reference, direction, who);
+    const PointRow other = point_row(model, system, *reference, direction, who, entity);
     row.free -= other.free;
     row.casing -= other.casing;
   }
@@ -104,8 +105,9 @@ TransducerMatrices transducer_matrices(const Model& model, const System& system)
     const Actuator& actuator = actuators[a];
     // +F d on `on`, -F d on `reaction`: the generalised force is the transpose of the relative
     // reading's row (virtual work F d . (u_on - u_reaction)).
-    const PointRow row = pair_row(model, system, actuator.on, &actuator.reaction, actuator.direction,
-                                  "actuator '" + actuator.name + "'");
+    const PointRow row =
+        pair_row(model, system, actuator.on, &actuator.reaction, actuator.direction,
+                 "actuator '" + actuator.name + "'", {Entity::Kind::actuator, actuator.name});
     out.input_names.push_back(actuator.name);
     out.input_free.col(static_cast<Eigen::Index>(a)) = row.free.transpose();
     out.input_casing.col(static_cast<Eigen::Index>(a)) = row.casing.transpose();
@@ -113,8 +115,9 @@ TransducerMatrices transducer_matrices(const Model& model, const System& system)
   for (std::size_t s = 0; s < sensors.size(); ++s) {
     const Sensor& sensor = sensors[s];
     const bool acceleration = sensor.kind == Sensor::Kind::absolute_acceleration;
-    const PointRow row = pair_row(model, system, sensor.point, acceleration ? nullptr : &sensor.reference,
-                                  sensor.direction, "sensor '" + sensor.name + "'");
+    const PointRow row =
+        pair_row(model, system, sensor.point, acceleration ? nullptr : &sensor.reference, sensor.direction,
+                 "sensor '" + sensor.name + "'", {Entity::Kind::sensor, sensor.name});
     out.output_names.push_back(sensor.name);
     out.output_is_acceleration.push_back(acceleration);
     out.output_free.row(static_cast<Eigen::Index>(s)) = row.free;
@@ -140,7 +143,8 @@ TransducerMatrices transducer_matrices(const Model& model, const System& system)
     }
     if (accelerometers != 0 && accelerometers != static_cast<int>(output.terms.size())) {
       throw InputError("output '" + output.name + "'", "mixes displacement sensors and accelerometers",
-                       "combine sensors of one kind (m or m/s^2) in an output");
+                       "combine sensors of one kind (m or m/s^2) in an output",
+                       {Entity::Kind::output, output.name});
     }
     out.output_names.push_back(output.name);
     out.output_is_acceleration.push_back(accelerometers != 0);

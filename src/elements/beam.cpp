@@ -19,14 +19,15 @@ Matrix3 beam_frame(const Vector3& node_a, const Vector3& node_b, const Vector3& 
   const Vector3 axis = node_b - node_a;
   const double length = axis.norm();
   if (!(length > 0)) {
-    throw InputError("element '" + element + "'", "has zero length", "connect two distinct points");
+    throw InputError("element '" + element + "'", "has zero length", "connect two distinct points",
+                     {Entity::Kind::element, element});
   }
   const Vector3 x = axis / length;
   const Vector3 y_raw = orientation - orientation.dot(x) * x;
   if (!(orientation.norm() > 0) || y_raw.norm() < 1e-6 * orientation.norm()) {
-    throw InputError(
-        "element '" + element + "'", "orientation vector is parallel to the element axis",
-        "give an orientation vector (the local y direction) that is not parallel to the element");
+    throw InputError("element '" + element + "'", "orientation vector is parallel to the element axis",
+                     "give an orientation vector (the local y direction) that is not parallel to the element",
+                     {Entity::Kind::element, element});
   }
   const Vector3 y = y_raw.normalized();
   Matrix3 lambda;
