@@ -45,6 +45,8 @@ std::pair<cmfm::ModelFile, cmfm::System> load_and_assemble(const Common& common,
   progress.stage("loading " + common.model_path);
   cmfm::ModelFile file = cmfm::load_model_file(common.model_path, load_options(common));
   print_warnings(file);
+  common.loaded->files = file.files;
+  common.loaded->locations = file.locations;
   if (common.fluid_forces == "combined") {
     file.assembly.fluid_forces = cmfm::FluidForceModel::combined;
   } else if (common.fluid_forces == "conventional") {

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -28,13 +29,18 @@ struct Common {
   bool strict = false;
   bool json = false;
   std::string fluid_forces;  ///< --fluid-forces: replaces the model file's fluid_forces when given
+  /// The files and the locations of the model file once load_and_assemble has loaded it (not its
+  /// model): the error handlers at main place an error's entity() through it. Shared, since the
+  /// commands take Common const; empty files when the loading did not get that far.
+  std::shared_ptr<cmfm::ModelFile> loaded = std::make_shared<cmfm::ModelFile>();
 };
 
 cmfm::LoadOptions load_options(const Common& common);
 void print_warnings(const cmfm::ModelFile& file);
 /// The rigid-body mass matrix of everything that moves with the casing motion x0.
 cmfm::Matrix6 rigid_mass(const cmfm::System& system);
-/// Loads the model file (printing its warnings) and assembles it.
+/// Loads the model file (printing its warnings, keeping its locations in common.loaded) and
+/// assembles it.
 std::pair<cmfm::ModelFile, cmfm::System> load_and_assemble(const Common& common, Progress& progress);
 /// The most undamped modes (and Coriolis modes) a command computes. The restarted Lanczos method
 /// works on 2 count + 1 vectors and its dense steps grow like count^3: 200 modes of the window

@@ -43,7 +43,6 @@ using cli::Common;
 using cli::kExitBadInput;
 using cli::kExitNumerical;
 using cli::load_and_assemble;
-using cli::load_options;
 using cli::Progress;
 using cli::rigid_mass;
 const char* kAxes[6] = {"x", "y", "z", "Rx", "Ry", "Rz"};
@@ -302,6 +301,12 @@ int run_export(const Common& common, const std::string& directory, const std::st
   return 0;
 }
 
+// Whether the error names a part of the model and the model file was loaded, so that
+// common.loaded places it (at its definition, which may be in an included file).
+bool placed(const Common& common, const cmfm::Error& error) {
+  return error.entity().kind != cmfm::Entity::Kind::none && !common.loaded->files.empty();
+}
+
 int run_program(int argc, char** argv) {
   CLI::App app{"cmfm: finite-element models of Coriolis mass-flow meters"};
   app.require_subcommand(1);
@@ -474,15 +479,8 @@ int run_program(int argc, char** argv) {
     return status;
   } catch (const cmfm::MechanismError& error) {
     // A mechanism is bad input: point at the first node that moves.
-    std::string where = common.model_path;
-    if (!error.free_dofs().empty()) {
-      try {
-        const cmfm::ModelFile file = cmfm::load_model_file(common.model_path, load_options(common));
-        const std::string& label = error.free_dofs().front();
-        where = file.location_of_node(label.substr(0, label.rfind('.'))).str();
-      } catch (const cmfm::Error&) {
-      }
-    }
+    const std::string where =
+        placed(common, error) ? common.loaded->location_of(error.entity()).str() : common.model_path;
     std::fprintf(stderr, "%s: error: %s. %s\n", where.c_str(), error.problem().c_str(), error.fix().c_str());
     return kExitBadInput;
   } catch (const cmfm::InputFileError& error) {
@@ -492,17 +490,10 @@ int run_program(int argc, char** argv) {
   } catch (const cmfm::InputError& error) {
     if (cli::print_command_line_error(error))  // an option, a --set value, an output path
       return kExitBadInput;
-    // Library errors name an entity ("node 'n3'"): point at the node's definition when known.
+    // Library errors name an entity ("node 'n3'"): point at its definition when known.
+    const std::string where =
+        placed(common, error) ? common.loaded->location_of(error.entity()).str() : common.model_path + ":1:1";
     const std::string& entity = error.where();
-    std::string where = common.model_path + ":1:1";
-    const std::string prefix = "node '";
-    if (entity.rfind(prefix, 0) == 0 && entity.back() == '\'') {
-      try {
-        const cmfm::ModelFile file = cmfm::load_model_file(common.model_path, load_options(common));
-        where = file.location_of_node(entity.substr(prefix.size(), entity.size() - prefix.size() - 1)).str();
-      } catch (const cmfm::Error&) {
-      }
-    }
     std::fprintf(stderr, "%s: error: %s%s. %s\n", where.c_str(),
                  entity.empty() ? "" : (entity + ": ").c_str(), error.problem().c_str(), error.fix().c_str());
     return kExitBadInput;

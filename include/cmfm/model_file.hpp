@@ -9,6 +9,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cmfm/assembly.hpp"
@@ -56,14 +57,18 @@ struct ModelFile {
   Model model;
   OperatingConditions operating_point;
   ModalDamping modal_damping;
-  AssemblyOptions assembly;                              ///< fluid_forces: combined | conventional
-  std::map<std::string, double> parameters;              ///< final parameter values
-  std::map<std::string, std::size_t> named_points;       ///< "tube.point" -> node index
-  std::map<std::string, SourceLocation> node_locations;  ///< where each node was defined
-  std::vector<std::string> files;                        ///< the file and everything it includes
+  AssemblyOptions assembly;                         ///< fluid_forces: combined | conventional
+  std::map<std::string, double> parameters;         ///< final parameter values
+  std::map<std::string, std::size_t> named_points;  ///< "tube.point" -> node index
+  /// Where each node, element, section, material, fluid, actuator, sensor, input and output was
+  /// defined: at its name (the name of the tube path for the nodes and elements a path makes).
+  std::map<std::pair<Entity::Kind, std::string>, SourceLocation> locations;
+  std::vector<std::string> files;  ///< the file and everything it includes
   std::vector<ModelFileWarning> warnings;
-  /// Location of the definition of a node (for messages about mechanisms); the file itself
-  /// when unknown.
+  /// Where `entity` (an Error's entity()) was defined; line 1, column 1 of the file itself when
+  /// the file does not define it (kind none, a name the file does not have).
+  SourceLocation location_of(const Entity& entity) const;
+  /// location_of({Entity::Kind::node, node}).
   SourceLocation location_of_node(const std::string& node) const;
 };
 

@@ -24,11 +24,15 @@
 
 namespace cmfm {
 
-SourceLocation ModelFile::location_of_node(const std::string& node) const {
-  const auto it = node_locations.find(node);
-  if (it != node_locations.end())
+SourceLocation ModelFile::location_of(const Entity& entity) const {
+  const auto it = locations.find({entity.kind, entity.name});
+  if (it != locations.end())
     return it->second;
   return {files.empty() ? std::string() : files.front(), 1, 1};
+}
+
+SourceLocation ModelFile::location_of_node(const std::string& node) const {
+  return location_of({Entity::Kind::node, node});
 }
 
 namespace {
@@ -58,6 +62,10 @@ class Loader : private detail::YamlReader {
 
  private:
   void warn(const Located& value, const std::string& message) { warn(where(value), message); }
+  // Records where a part of the model is defined, for ModelFile::location_of.
+  void defined(Entity::Kind kind, const std::string& name, const Located& definition) {
+    result_.locations[{kind, name}] = where(definition);
+  }
   void warn(const SourceLocation& location, const std::string& message) {
     if (options_.strict)
       throw InputFileError(location, message + " (an error with --strict)",
@@ -452,6 +460,7 @@ void Loader::build_materials() {
       warn(child(value, "density"), what + ": density " + child(value, "density").node.Scalar() +
                                         " kg/m^3 is implausible for a solid (expected 100 to 25000)");
     materials_[name] = at(key, [&] { return result_.model.add_material(material); });
+    defined(Entity::Kind::material, name, key);
   }
 }
 
@@ -508,6 +517,7 @@ void Loader::build_sections() {
     }
     plausibility_of_section(value, section);
     sections_[name] = at(key, [&] { return result_.model.add_section(section); });
+    defined(Entity::Kind::section, name, key);
   }
 }
 
@@ -524,12 +534,13 @@ void Loader::build_fluids() {
       warn(child(value, "density"),
            what + ": density " + child(value, "density").node.Scalar() + " kg/m^3 is implausible");
     fluids_[name] = at(key, [&] { return result_.model.add_fluid(fluid); });
+    defined(Entity::Kind::fluid, name, key);
   }
 }
 
 void Loader::add_node(const std::string& name, const Vector3& position, const Located& where_defined) {
   nodes_[name] = at(where_defined, [&] { return result_.model.add_node(name, position); });
-  result_.node_locations[name] = where(where_defined);
+  defined(Entity::Kind::node, name, where_defined);
 }
 
 void Loader::build_nodes() {
@@ -621,6 +632,7 @@ void Loader::build_elements() {
     const std::size_t material = reference(child(value, "material"), materials_, "material");
     if (type == "truss") {
       at(key, [&] { return result_.model.add_truss({name, {a, b}, section, material}); });
+      defined(Entity::Kind::element, name, key);
       continue;
     }
     Beam beam{name, {a, b}, section, material, Vector3::UnitZ(), BeamTheory::euler_bernoulli, true};
@@ -647,6 +659,7 @@ void Loader::build_elements() {
                                   : 1.0;
       at(orientation_node, [&] { return result_.model.add_tube(beam, fluid, fraction); });
     }
+    defined(Entity::Kind::element, name, key);
   }
 }
 
@@ -795,14 +808,17 @@ void Loader::build_tubes() {
     } catch (const InputError& error) {
       fail(corners, error);  // the path as a whole (too few points, too many elements, ...)
     }
-    // The nodes the tube made (not the existing nodes its ends joined) are defined at its name.
+    // The elements and the nodes the tube made (not the existing nodes its ends joined) are
+    // defined at its name.
+    for (const std::size_t tube : mesh.tubes)
+      defined(Entity::Kind::element, result_.model.tubes()[tube].beam.name, key);
     for (std::size_t i = 0; i < mesh.nodes.size(); ++i) {
       const bool joined = (i == 0 && run.inlet.kind == TubeEnd::Kind::node) ||
                           (i + 1 == mesh.nodes.size() && run.outlet.kind == TubeEnd::Kind::node);
       if (!joined) {
         const std::string& node_name = result_.model.nodes()[mesh.nodes[i]].name;
         nodes_[node_name] = mesh.nodes[i];
-        result_.node_locations[node_name] = where(key);
+        defined(Entity::Kind::node, node_name, key);
       }
     }
     // The real count: stations and rounding up per piece add to the estimate checked before.
@@ -995,6 +1011,7 @@ void Loader::build_rigid_bodies() {
       body.inertia = transverse * Matrix3::Identity() + (axial - transverse) * axis * axis.transpose();
     }
     at(key, [&] { return result_.model.add_rigid_body(body); });
+    defined(Entity::Kind::element, name, key);
   }
 }
 
@@ -1045,6 +1062,7 @@ void Loader::build_bushings() {
     if (has(value, "location"))
       bushing.location = vector3(child(value, "location"), what + " location");
     at(key, [&] { return result_.model.add_bushing(bushing); });
+    defined(Entity::Kind::element, name, key);
   }
 }
 
@@ -1058,6 +1076,7 @@ void Loader::build_rigid_links() {
     const RigidLink link{name, node_at(child(value, "master"), what + " master"),
                          node_at(child(value, "slave"), what + " slave")};
     at(key, [&] { return result_.model.add_rigid_link(link); });
+    defined(Entity::Kind::element, name, key);
   }
 }
 
@@ -1122,6 +1141,7 @@ void Loader::build_transducers() {
                             attachment({between.node[1], value.file}, what),
                             vector3(child(value, "direction"), what + " direction")};
     at(key, [&] { return result_.model.add_actuator(actuator); });
+    defined(Entity::Kind::actuator, name, key);
   }
   for (const auto& entry : entries("sensors")) {
     const Located& key = entry.first;
@@ -1146,6 +1166,7 @@ void Loader::build_transducers() {
       sensor.point = attachment(child(value, "acceleration"), what);
     }
     at(key, [&] { return result_.model.add_sensor(sensor); });
+    defined(Entity::Kind::sensor, name, key);
   }
   for (const char* kind : {"inputs", "outputs"}) {
     for (const auto& entry : entries(kind)) {
@@ -1162,6 +1183,7 @@ void Loader::build_transducers() {
         return std::string(kind) == "inputs" ? result_.model.add_input(combination)
                                              : result_.model.add_output(combination);
       });
+      defined(std::string(kind) == "inputs" ? Entity::Kind::input : Entity::Kind::output, name, key);
     }
   }
 }
