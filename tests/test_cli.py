@@ -145,6 +145,39 @@ def test_check_misses_a_mechanism_that_modes_finds(cmfm):
         assert_bad_input(status, out, err, ["zero-frequency", "'pin' (ux,uy)"])
 
 
+def included_parts(tmp_path, parts):
+    """A model whose nodes (and what `parts` adds) are in an included file: a tube fixed at both
+    ends in the main file, nodes 'ground' and 'tip' on lines 3 and 4 of parts.yaml."""
+    (tmp_path / "parts.yaml").write_text(
+        "cmfm_model: 1\nnodes:\n  ground: [0, 0.2, 0]\n  tip: [0, 0.5, 0]\n" + parts)
+    main = tmp_path / "main.yaml"
+    main.write_text(
+        "cmfm_model: 1\ninclude: parts.yaml\nmaterials:\n  steel: {E: 200e9, nu: 0.3, density: 7800}\n"
+        "sections:\n  pipe: {outer_diameter: 10e-3, wall: 1e-3}\nfluids:\n  water: {density: 1000}\n"
+        "tubes:\n  pipe:\n    {section: pipe, material: steel, fluid: water, path: [[0, 0, 0], [1, 0, 0]],\n"
+        "     max_element_length: 0.05, ends: {inlet: fixed, outlet: fixed}}\n")
+    return main
+
+
+def test_errors_at_a_node_of_an_included_file_are_placed_there(cmfm, tmp_path):
+    """An error found after loading (a mechanism, a node both fixed and on the casing) names a node
+    defined in an included file: it is reported at that node in that file, from the loaded file."""
+    mechanism = included_parts(
+        tmp_path,
+        "elements:\n  strut: {type: truss, nodes: [ground, tip], section: pipe, material: steel}\n"
+        "supports:\n  ground: all\n")
+    status, out, err = run(cmfm, "check", mechanism)
+    assert_bad_input(status, out, err, ["mechanism"])
+    assert err.startswith(f"{tmp_path / 'parts.yaml'}:4:3: error: "), err
+    both = included_parts(
+        tmp_path,
+        "elements:\n  strut: {type: beam, nodes: [ground, tip], section: pipe, material: steel}\n"
+        "supports:\n  ground: all\ncasing: {attach: [ground]}\n")
+    status, out, err = run(cmfm, "check", both)
+    assert_bad_input(status, out, err, ["both attached to the casing and fixed"])
+    assert err.startswith(f"{tmp_path / 'parts.yaml'}:3:3: error: node 'ground': "), err
+
+
 # ---------------------------------------------------------------------------------------------
 # 2. Warnings about implausible values
 # ---------------------------------------------------------------------------------------------

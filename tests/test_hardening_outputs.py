@@ -165,6 +165,24 @@ def test_statespace_into_a_fifo_or_a_directory_is_refused(cmfm, tmp_path):
     assert stat.S_ISFIFO(os.lstat(fifo).st_mode) and os.listdir(directory) == []
 
 
+@pytest.mark.skipif(os.geteuid() == 0, reason="running as root: directory permissions do not stop writes")
+def test_a_read_only_directory_is_an_io_error(cmfm, tmp_path):
+    """A missing permission is a failed write (exit 3), not bad input: nothing is in the way."""
+    directory = tmp_path / "read_only"
+    directory.mkdir()
+    directory.chmod(0o555)
+    try:
+        for name in ("model.json", "model.mat"):
+            target = directory / name
+            status, out, err = run(cmfm, "statespace", EXAMPLE, "--inputs", "a0.y", "--outputs", "middle_y",
+                                   "-o", target)
+            assert status == 3 and out == "", err
+            assert f"file '{target}': error: could not be written: Permission denied" in err, err
+        assert os.listdir(directory) == []
+    finally:
+        directory.chmod(0o755)
+
+
 def test_a_full_disk_is_an_io_error_and_keeps_the_old_file(cmfm, tmp_path):
     """RLIMIT_FSIZE 2048 bytes: the sweep's CSV (about 4 kB) and the state space (JSON and .mat,
     tens of kB) cannot be written; exit 3, the I/O message, the old file as it was, no temporary."""
