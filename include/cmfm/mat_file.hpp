@@ -18,7 +18,9 @@ struct MatVariable {
 /// Writes the variables to `path` as a MATLAB v5 .mat file (uncompressed), through a temporary
 /// file in the same directory that is renamed into place: a failure leaves no partial file and an
 /// old file intact. Throws InputError for an invalid or duplicate variable name (naming it) and
-/// when the file cannot be written (naming the path).
+/// for something in the way of the path (a directory, a FIFO, a device, a missing directory), and
+/// IoError when the write itself fails (no permission, a full disk, a failed matio write or
+/// rename; naming the path).
 void write_mat_file(const std::string& path, const std::vector<MatVariable>& variables);
 
 /// Reads the variables of a MATLAB v5 .mat file (also v7's compressed variables; not v4 or the HDF5
