@@ -150,6 +150,9 @@ PhaseResult analyse(const cmfm::CoriolisModeSolve& solve, const cmfm::CoriolisMo
     return cmfm::read_mode(solve, pick, flow, sensors.rows[0], sensors.rows[1], mass);
   } catch (const TooFewModes&) {
     throw;  // the command line asked for more modes than the solve has, stable or not
+  } catch (const cmfm::ModeWithoutFrequency& error) {
+    require_stable_for(stability, "mode " + std::to_string(mode) + " " + error.problem());
+    throw;
   } catch (const cmfm::InputError& error) {
     require_stable_for(stability,
                        "mode " + std::to_string(mode) + " has no phase difference there: " + error.problem());

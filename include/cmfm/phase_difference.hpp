@@ -20,6 +20,7 @@
 
 #include "cmfm/assembly.hpp"
 #include "cmfm/coriolis_modes.hpp"
+#include "cmfm/error.hpp"
 
 namespace cmfm {
 
@@ -70,6 +71,13 @@ PhaseDifference phase_difference(const CoriolisMode& mode, const Eigen::RowVecto
 /// large enough that dphi stays far above round-off.
 inline constexpr double kProbeMassFlow = 1e-6;
 
+/// The mode read has no frequency (omega = 0: a diverged mode, or a rigid-body one), so it has no
+/// phase difference or time lag.
+class ModeWithoutFrequency : public InputError {
+ public:
+  using InputError::InputError;
+};
+
 /// What the meter reads from one mode at a mass flow.
 struct ModeReading {
   ObservedMode observed;              ///< the mode picked at the flow, as the sensors see it
@@ -87,8 +95,8 @@ using CoriolisModePick = std::function<int(const std::vector<CoriolisMode>&)>;
 /// Solves at `mass_flow`, picks the mode, observes it with the two sensors (observe_mode) and takes
 /// its phase difference there; the flow sensitivity dphi / Phi comes from the same solve, or at
 /// zero flow (where dphi / Phi is 0 / 0) from a second solve at kProbeMassFlow. Throws what
-/// `solve`, `pick`, observe_mode and phase_difference throw (InputError for a mode without
-/// frequency or one a sensor does not see).
+/// `solve`, `pick`, observe_mode and phase_difference throw: ModeWithoutFrequency for a picked
+/// mode with omega = 0, InputError for one a sensor does not see.
 ModeReading read_mode(const CoriolisModeSolve& solve, const CoriolisModePick& pick, double mass_flow,
                       const Eigen::RowVectorXd& first_sensor, const Eigen::RowVectorXd& second_sensor,
                       const SparseMatrix& mass);

@@ -148,6 +148,11 @@ ModeReading read_mode(const CoriolisModeSolve& solve, const CoriolisModePick& pi
   ModeReading out;
   out.modes = solve(mass_flow);
   out.observed = observe(out.modes);
+  if (!(out.observed.mode.omega() > 0)) {
+    throw ModeWithoutFrequency("mode at " + detail::format_number(mass_flow) + " kg/s",
+                               "has no frequency there (omega = 0), so no phase difference or time lag",
+                               "read a mode that oscillates (a lower mass flow, or another mode)");
+  }
   out.phase = phase_difference(out.observed.mode, first_sensor, second_sensor, mass_flow);
   out.sensitivity_flow = mass_flow != 0 ? mass_flow : kProbeMassFlow;
   if (mass_flow != 0) {
