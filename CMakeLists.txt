@@ -132,7 +132,7 @@ target_include_directories(cmfm PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_options(cmfm PRIVATE ${cmfm_warnings})
 target_link_libraries(cmfm PUBLIC cmfm_control Eigen3::Eigen
-  PRIVATE Spectra::Spectra SuiteSparse::SuiteSparse yaml-cpp muparser::muparser)
+  PRIVATE Spectra::Spectra SuiteSparse::SuiteSparse yaml-cpp muparser::muparser nlohmann_json::nlohmann_json)
 set_target_properties(cmfm PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0 POSITION_INDEPENDENT_CODE ON)
 
 # Install and package config so that consumers can write find_package(cmfm) and link cmfm::cmfm.

@@ -93,12 +93,7 @@ struct BasisArgs {
 
 /// The undamped modes at zero flow and the operating pressure, optionally with static-correction
 /// vectors, and the model projected on them.
-struct Reduced {
-  cmfm::ModalBasis modes;
-  cmfm::ReducedModel model;
-  int corrected_modes = 0;     ///< modes with correction vectors
-  int correction_vectors = 0;  ///< vectors kept after orthogonalisation
-};
+using Reduced = cmfm::ReducedBasis;
 /// Throws InputError for a --basis or --correction beyond the model (naming the option).
 Reduced reduce_model(const cmfm::System& system, double pressure, const BasisArgs& args, int wanted,
                      Progress& progress);

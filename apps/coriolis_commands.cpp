@@ -193,35 +193,6 @@ std::string basis_text(const Reduced& reduced) {
   return text;
 }
 
-void write_reduced(const Reduced& reduced, const cmfm::ModelFile& file, const std::string& directory) {
-  json frequencies = json::array();
-  for (int i = 0; i < reduced.modes.count(); ++i)
-    frequencies.push_back(reduced.modes.frequency_hz(i));
-  const json document{
-      {"description",
-       "reduced model q = V z, V^T M V = I (cmfm coriolis --reduced); C_red per kg/s, N2_red per (kg/s)^2, "
-       "Np_red per Pa, F_dis = V^T (M11 R + M12) for the casing accelerations (ax, ay, az, aRx, aRy, aRz)"},
-      {"basis", basis_json(reduced)},
-      {"basis_modes", reduced.modes.count()},
-      {"correction_vectors", reduced.correction_vectors},
-      {"undamped_frequencies_hz", frequencies},
-      {"casing_reference_point_m",
-       {file.model.casing_reference().x(), file.model.casing_reference().y(),
-        file.model.casing_reference().z()}},
-      {"K_red", matrix_json(reduced.model.stiffness)},
-      {"D_red", matrix_json(reduced.model.damping)},
-      {"C_red", matrix_json(reduced.model.coriolis)},
-      {"N2_red", matrix_json(reduced.model.flow_stiffness)},
-      {"Np_red", matrix_json(reduced.model.pressure_stiffness)},
-      {"F_dis", matrix_json(reduced.model.casing_inertia)},
-      {"F_dis_C1", matrix_json(reduced.model.casing_coriolis)}};
-  // The matrices and reduced.json are one set: swapped in together or not at all.
-  cmfm::write_directory_atomically(directory, [&](const std::string& temporary) {
-    cmfm::write_reduced_model_files(reduced.model, temporary);
-    cmfm::write_file_atomically(temporary + "/reduced.json", json_text(document) + "\n");
-  });
-}
-
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -316,7 +287,7 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
     out["basis"] = basis_json(*reduced);
     if (!args.reduced_directory.empty()) {
       progress.stage("writing " + args.reduced_directory);
-      write_reduced(*reduced, file, args.reduced_directory);
+      cmfm::export_reduced_model(*reduced, file.model.casing_reference(), args.reduced_directory);
       out["reduced_directory"] = args.reduced_directory;
     }
   }

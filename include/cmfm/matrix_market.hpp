@@ -35,6 +35,13 @@ void export_matrix_market(const System& system, const std::string& directory);
 /// V^T (M11 R + M12)), F_dis_C1.mtx (m x 6, V^T (C1 R + C1_12) per kg/s) and V.mtx (the basis).
 void export_reduced_model(const ReducedModel& reduced, const std::string& directory);
 
+/// The same set and `reduced.json`: a description, the basis (undamped modes, corrected modes,
+/// correction terms and vectors, size), the undamped frequencies [Hz], the casing reference point
+/// [m] of F_dis and every reduced matrix as rows, so that a script needs one file (what
+/// `cmfm coriolis --reduced DIR` writes).
+void export_reduced_model(const ReducedBasis& reduced, const Vector3& casing_reference,
+                          const std::string& directory);
+
 /// The files of export_reduced_model, written one by one into an existing `directory` (for a set
 /// with more files in it, inside write_directory_atomically).
 void write_reduced_model_files(const ReducedModel& reduced, const std::string& directory);

@@ -49,4 +49,14 @@ ReducedModel reduce(const System& system, const Eigen::MatrixXd& basis);
 Eigen::MatrixXd coriolis_corrected_basis(const System& system, const ModalBasis& modes, int corrected,
                                          const ProgressCallback& progress = {});
 
+/// A reduced model with the basis it was built on: undamped modes, then the Coriolis correction
+/// vectors of the first `corrected_modes` of them (coriolis_corrected_basis; after
+/// orthogonalisation `correction_vectors` of them are kept).
+struct ReducedBasis {
+  ModalBasis modes;
+  ReducedModel model;
+  int corrected_modes = 0;
+  int correction_vectors = 0;
+};
+
 }  // namespace cmfm

@@ -2,6 +2,8 @@
 
 #include "cmfm/atomic_file.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -50,6 +52,57 @@ void write_reduced_model_files(const ReducedModel& reduced, const std::string& d
     write_matrix_market(*matrix, (dir / (std::string(name) + ".mtx")).string());
   write_matrix_market(Eigen::MatrixXd(reduced.casing_inertia), (dir / "F_dis.mtx").string());
   write_matrix_market(Eigen::MatrixXd(reduced.casing_coriolis), (dir / "F_dis_C1.mtx").string());
+}
+
+namespace {
+
+nlohmann::json rows_of(const Eigen::MatrixXd& matrix) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < matrix.rows(); ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index j = 0; j < matrix.cols(); ++j)
+      row.push_back(matrix(i, j));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+}  // namespace
+
+void export_reduced_model(const ReducedBasis& reduced, const Vector3& casing_reference,
+                          const std::string& directory) {
+  nlohmann::json frequencies = nlohmann::json::array();
+  for (int i = 0; i < reduced.modes.count(); ++i)
+    frequencies.push_back(reduced.modes.frequency_hz(i));
+  const ReducedModel& model = reduced.model;
+  const nlohmann::json document{
+      {"description",
+       "reduced model q = V z, V^T M V = I (cmfm coriolis --reduced); C_red per kg/s, N2_red per (kg/s)^2, "
+       "Np_red per Pa, F_dis = V^T (M11 R + M12) for the casing accelerations (ax, ay, az, aRx, aRy, aRz)"},
+      {"basis",
+       {{"undamped_modes", reduced.modes.count()},
+        {"corrected_modes", reduced.corrected_modes},
+        {"correction_terms", reduced.modes.coriolis_correction_terms},
+        {"correction_vectors", reduced.correction_vectors},
+        {"size", model.size()}}},
+      {"basis_modes", reduced.modes.count()},
+      {"correction_vectors", reduced.correction_vectors},
+      {"undamped_frequencies_hz", frequencies},
+      {"casing_reference_point_m", {casing_reference.x(), casing_reference.y(), casing_reference.z()}},
+      {"K_red", rows_of(model.stiffness)},
+      {"D_red", rows_of(model.damping)},
+      {"C_red", rows_of(model.coriolis)},
+      {"N2_red", rows_of(model.flow_stiffness)},
+      {"Np_red", rows_of(model.pressure_stiffness)},
+      {"F_dis", rows_of(model.casing_inertia)},
+      {"F_dis_C1", rows_of(model.casing_coriolis)}};
+  // The matrices and reduced.json are one set: swapped in together or not at all. Text that is
+  // not valid UTF-8 cannot occur here (no user strings), but replace keeps dump() from throwing.
+  write_directory_atomically(directory, [&](const std::string& temporary) {
+    write_reduced_model_files(model, temporary);
+    write_file_atomically(temporary + "/reduced.json",
+                          document.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  });
 }
 
 void export_reduced_model(const ReducedModel& reduced, const std::string& directory) {
