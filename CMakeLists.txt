@@ -60,7 +60,7 @@ endif()
 add_library(cmfm_control
   src/error.cpp
   src/input_file.cpp
-  src/io/atomic_write.cpp
+  src/io/atomic_file.cpp
   src/io/mat_file.cpp
   src/io/mat_reader.cpp
   src/io/state_space_file.cpp
@@ -69,7 +69,7 @@ add_library(cmfm_control
   src/control/frequency_response.cpp
   src/control/blocks.cpp
   src/control/fxlms.cpp
-  src/control/spectra.cpp
+  src/control/vibration_spectra.cpp
   src/control/lumped.cpp
   src/control/loops.cpp
   src/control/metrics.cpp
@@ -103,7 +103,9 @@ set_target_properties(cmfm_control PROPERTIES EXPORT_NAME control VERSION ${PROJ
   POSITION_INDEPENDENT_CODE ON)
 
 add_library(cmfm
-  src/model.cpp
+  src/model/model.cpp
+  src/model/material.cpp
+  src/model/section.cpp
   src/model/tube_path.cpp
   src/model/tube_builder.cpp
   src/elements/beam.cpp
@@ -123,6 +125,7 @@ add_library(cmfm
   src/modal/flow_sweep.cpp
   src/modal/stability.cpp
   src/modal/state_space.cpp
+  src/modal/percussion.cpp
   src/io/matrix_market.cpp
   src/io/model_file.cpp
 )

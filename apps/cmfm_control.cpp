@@ -6,7 +6,7 @@
 // actuation frequency and in the region of interest, the RMS phase / flow error and the sensor-noise
 // budget, with the thesis' printed values beside the computed ones. --csv writes one CSV per curve;
 // --plot writes the CSVs and PNG / SVG plots (scripts/plot_curves.py, matplotlib). Each folder is
-// written as one set (cmfm/atomic_file.hpp): swapped in whole, never mixed with an earlier run.
+// written as one set (cmfm/io/atomic_file.hpp): swapped in whole, never mixed with an earlier run.
 // Exit status: 0 done, 2 bad input (file:line:column, or naming the option), 1 numerical failure
 // (or a failed plot, or an exception that is not cmfm's), 3 an I/O failure (a full disk, a missing
 // permission, a failed rename).
@@ -29,9 +29,9 @@
 #include <sstream>
 #include <vector>
 
-#include "cmfm/atomic_file.hpp"
 #include "cmfm/error.hpp"
-#include "cmfm/evaluation_file.hpp"
+#include "cmfm/io/atomic_file.hpp"
+#include "cmfm/io/evaluation_file.hpp"
 #include "output.hpp"
 #include "progress_display.hpp"
 

@@ -13,8 +13,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cmfm/atomic_file.hpp"
 #include "cmfm/error.hpp"
+#include "cmfm/io/atomic_file.hpp"
 
 namespace cli {
 

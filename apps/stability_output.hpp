@@ -1,5 +1,5 @@
 // The stability block every cmfm command that takes an operating point prints (issue 13): the
-// library's verdict (cmfm/stability.hpp: the spectrum and the full stiffness) as JSON and as
+// library's verdict (cmfm/modal/stability.hpp: the spectrum and the full stiffness) as JSON and as
 // "stability: ..." lines; --strict turns an unstable point into a numerical failure (exit status 1).
 #pragma once
 
@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
-#include "cmfm/stability.hpp"
+#include "cmfm/modal/stability.hpp"
 
 namespace cli {
 

@@ -16,7 +16,7 @@
 #include "cmfm/control/blocks.hpp"
 #include "cmfm/control/loops.hpp"
 #include "cmfm/control/lumped.hpp"
-#include "cmfm/evaluation_file.hpp"
+#include "cmfm/io/evaluation_file.hpp"
 
 namespace {
 

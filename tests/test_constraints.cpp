@@ -923,7 +923,7 @@ TEST_F(ExportMatrixMarket, ReadOnlyDirectoryThrowsAndLeavesNoPartialFile) {
   fs::create_directories(out);
   fs::permissions(out, fs::perms::owner_read | fs::perms::owner_exec);
   EXPECT_THROW(export_matrix_market(system, out.string()), InputError);
-  // A missing permission is a failed write (IoError), not bad input (include/cmfm/atomic_file.hpp).
+  // A missing permission is a failed write (IoError), not bad input (include/cmfm/io/atomic_file.hpp).
   EXPECT_THROW(write_matrix_market(system.mass.free, (out / "M.mtx").string()), IoError);
   fs::permissions(out, fs::perms::owner_all);
   EXPECT_TRUE(fs::is_empty(out));

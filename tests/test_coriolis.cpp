@@ -1,4 +1,4 @@
-// Verification of the Coriolis-mode code (cmfm/coriolis_modes.hpp, reduced_model.hpp,
+// Verification of the Coriolis-mode code (cmfm/modal/coriolis_modes.hpp, reduced_model.hpp,
 // phase_difference.hpp, flow_sweep.hpp, transducer_matrices.hpp) against closed forms and
 // independent computations.
 //

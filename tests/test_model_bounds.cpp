@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "cmfm/model_file.hpp"
+#include "cmfm/io/model_file.hpp"
 
 namespace cmfm {
 namespace {

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <string>
 
-#include "cmfm/model_file.hpp"
-#include "cmfm/tube_path.hpp"
+#include "cmfm/io/model_file.hpp"
+#include "cmfm/model/tube_path.hpp"
 
 namespace {
 

@@ -1,11 +1,11 @@
-// parse_model_text (cmfm/model_file.hpp) from C++: a small model read into the expected nodes and
+// parse_model_text (cmfm/io/model_file.hpp) from C++: a small model read into the expected nodes and
 // elements, its tube path the same as add_tube_path builds, and refusals at file:line:column.
 #include <gtest/gtest.h>
 
 #include <string>
 
-#include "cmfm/model_file.hpp"
-#include "cmfm/tube_builder.hpp"
+#include "cmfm/io/model_file.hpp"
+#include "cmfm/model/tube_builder.hpp"
 
 namespace {
 

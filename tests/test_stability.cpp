@@ -1,12 +1,12 @@
-// classify_spectrum (cmfm/stability.hpp) on spectra whose verdict is known by construction.
+// classify_spectrum (cmfm/modal/stability.hpp) on spectra whose verdict is known by construction.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <complex>
 
 #include "cmfm/error.hpp"
-#include "cmfm/flow_sweep.hpp"
-#include "cmfm/stability.hpp"
+#include "cmfm/modal/flow_sweep.hpp"
+#include "cmfm/modal/stability.hpp"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// add_tube_path (cmfm/tube_builder.hpp): the nodes and elements it adds, the end conditions, the
+// add_tube_path (cmfm/model/tube_builder.hpp): the nodes and elements it adds, the end conditions, the
 // automatic orientation, and the parts its errors name.
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <string>
 
 #include "cmfm/constants.hpp"
-#include "cmfm/tube_builder.hpp"
+#include "cmfm/model/tube_builder.hpp"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// Tube path discretisation (cmfm/tube_path.hpp) against closed-form geometry: tangent points and
+// Tube path discretisation (cmfm/model/tube_path.hpp) against closed-form geometry: tangent points and
 // arc lengths of rounded corners, stations on nodes, element sizes, and the refusals.
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <string>
 
 #include "cmfm/constants.hpp"
-#include "cmfm/tube_path.hpp"
+#include "cmfm/model/tube_path.hpp"
 
 namespace {
 

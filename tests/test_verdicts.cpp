@@ -1,4 +1,4 @@
-// phase_difference (cmfm/phase_difference.hpp) on a mode whose eigenproblem overflowed: a
+// phase_difference (cmfm/modal/phase_difference.hpp) on a mode whose eigenproblem overflowed: a
 // numerical failure, never NaN as a result nor "a sensor does not see this mode" (follow-up of
 // issue 13).
 #include <gtest/gtest.h>
@@ -8,7 +8,7 @@
 #include <limits>
 
 #include "cmfm/error.hpp"
-#include "cmfm/phase_difference.hpp"
+#include "cmfm/modal/phase_difference.hpp"
 
 namespace {
 

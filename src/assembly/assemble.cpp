@@ -11,8 +11,8 @@
 
 #include "../format.hpp"
 #include "assembler.hpp"
-#include "cmfm/assembly.hpp"
-#include "cmfm/elements.hpp"
+#include "cmfm/assembly/assembly.hpp"
+#include "cmfm/elements/element_matrices.hpp"
 #include "cmfm/error.hpp"
 #include "steady_load.hpp"
 

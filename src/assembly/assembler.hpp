@@ -11,9 +11,9 @@
 #include <map>
 #include <vector>
 
-#include "cmfm/assembly.hpp"
-#include "cmfm/dof_map.hpp"
-#include "cmfm/elements.hpp"
+#include "cmfm/assembly/assembly.hpp"
+#include "cmfm/assembly/dof_map.hpp"
+#include "cmfm/elements/element_matrices.hpp"
 
 namespace cmfm::detail {
 

@@ -1,8 +1,8 @@
-#include "cmfm/dof_map.hpp"
+#include "cmfm/assembly/dof_map.hpp"
 
 #include <map>
 
-#include "cmfm/elements.hpp"
+#include "cmfm/elements/element_matrices.hpp"
 #include "cmfm/error.hpp"
 
 namespace cmfm {

@@ -12,8 +12,8 @@
 #include <utility>
 
 #include "../format.hpp"
-#include "cmfm/assembly.hpp"
-#include "cmfm/dof_map.hpp"
+#include "cmfm/assembly/assembly.hpp"
+#include "cmfm/assembly/dof_map.hpp"
 #include "cmfm/error.hpp"
 
 namespace cmfm::detail {

@@ -7,9 +7,9 @@
 #include <cstddef>
 
 #include "assembler.hpp"
-#include "cmfm/assembly.hpp"
-#include "cmfm/elements.hpp"
-#include "cmfm/model.hpp"
+#include "cmfm/assembly/assembly.hpp"
+#include "cmfm/elements/element_matrices.hpp"
+#include "cmfm/model/model.hpp"
 
 namespace cmfm::detail {
 

@@ -1,7 +1,7 @@
-#include "cmfm/transducer_matrices.hpp"
+#include "cmfm/assembly/transducer_matrices.hpp"
 
 #include "../suggestion.hpp"
-#include "cmfm/elements.hpp"
+#include "cmfm/elements/element_matrices.hpp"
 #include "cmfm/error.hpp"
 
 namespace cmfm {

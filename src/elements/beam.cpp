@@ -2,7 +2,7 @@
 // Shape functions: Friedman & Kosmatka (1993), Computers & Structures 47(3), 473-481.
 #include <cmath>
 
-#include "cmfm/elements.hpp"
+#include "cmfm/elements/element_matrices.hpp"
 #include "cmfm/error.hpp"
 #include "quadrature.hpp"
 

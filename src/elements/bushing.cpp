@@ -1,5 +1,5 @@
 // Spring-damper (bushing) between two nodes acting at a point in a local frame.
-#include "cmfm/elements.hpp"
+#include "cmfm/elements/element_matrices.hpp"
 
 namespace cmfm {
 

@@ -1,5 +1,5 @@
 // Rigid body / lumped mass at a node, and the rigid transfer of a node's motion to a point.
-#include "cmfm/elements.hpp"
+#include "cmfm/elements/element_matrices.hpp"
 
 namespace cmfm {
 

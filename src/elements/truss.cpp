@@ -1,5 +1,5 @@
 // Axial bar (truss) in global coordinates, embedded in the 12 DOFs of a two-node element.
-#include "cmfm/elements.hpp"
+#include "cmfm/elements/element_matrices.hpp"
 
 namespace cmfm {
 

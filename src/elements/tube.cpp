@@ -1,5 +1,5 @@
 // Fluid terms of a fluid-conveying tube element (plug flow): see docs/formulation.md §8.
-#include "cmfm/elements.hpp"
+#include "cmfm/elements/element_matrices.hpp"
 #include "quadrature.hpp"
 
 namespace cmfm {

@@ -1,12 +1,12 @@
 // Private: whole-or-nothing output of one file (a unique temporary and a rename) and of a set of
-// files (a sibling temporary directory swapped in). The public side is cmfm/atomic_file.hpp.
+// files (a sibling temporary directory swapped in). The public side is cmfm/io/atomic_file.hpp.
 #pragma once
 
 #include <cerrno>
 #include <cstdio>
 #include <string>
 
-#include "cmfm/atomic_file.hpp"
+#include "cmfm/io/atomic_file.hpp"
 
 namespace cmfm::detail {
 

@@ -1,6 +1,6 @@
 // Control-evaluation files (docs/control-format.md): plants, strategies and metrics for
 // cmfm-control, with the schema checks and file:line:column errors of the model files.
-#include "cmfm/evaluation_file.hpp"
+#include "cmfm/io/evaluation_file.hpp"
 
 #include <nlohmann/json.hpp>
 

@@ -1,4 +1,4 @@
-#include "cmfm/mat_file.hpp"
+#include "cmfm/io/mat_file.hpp"
 
 #include "atomic_write.hpp"
 

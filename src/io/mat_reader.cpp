@@ -1,4 +1,4 @@
-// Reading MATLAB v5 .mat files (the reader of cmfm/mat_file.hpp), on the file's bytes rather than
+// Reading MATLAB v5 .mat files (the reader of cmfm/io/mat_file.hpp), on the file's bytes rather than
 // through matio: matio trusts the sizes in a file's headers (a 3 kB file whose array header claims
 // 400 000 000 x 1 doubles makes it allocate 3.2 GB, and a short element makes it read past its
 // buffer), while here every size is checked against the bytes that are there before anything is
@@ -16,7 +16,7 @@
 
 #include "../input_file.hpp"
 #include "cmfm/error.hpp"
-#include "cmfm/mat_file.hpp"
+#include "cmfm/io/mat_file.hpp"
 
 namespace cmfm {
 

@@ -1,6 +1,6 @@
-#include "cmfm/matrix_market.hpp"
+#include "cmfm/io/matrix_market.hpp"
 
-#include "cmfm/atomic_file.hpp"
+#include "cmfm/io/atomic_file.hpp"
 
 #include <cstdio>
 #include <filesystem>

@@ -1,7 +1,7 @@
 // YAML model files: schema checks with "did you mean", parameters and expressions (muparser),
 // includes, reading tube paths into TubeRuns (built by add_tube_path), and the mapping of library
 // errors back to file:line:column.
-#include "cmfm/model_file.hpp"
+#include "cmfm/io/model_file.hpp"
 
 #include <muParser.h>
 #include <yaml-cpp/yaml.h>
@@ -18,8 +18,8 @@
 #include "../format.hpp"
 #include "../input_file.hpp"
 #include "../suggestion.hpp"
-#include "cmfm/tube_builder.hpp"
-#include "cmfm/tube_path.hpp"
+#include "cmfm/model/tube_builder.hpp"
+#include "cmfm/model/tube_path.hpp"
 #include "yaml_reader.hpp"
 
 namespace cmfm {
@@ -663,7 +663,7 @@ void Loader::build_elements() {
   }
 }
 
-// A `tubes:` entry: read into a TubeRun, built by add_tube_path (cmfm/tube_builder.hpp), and the
+// A `tubes:` entry: read into a TubeRun, built by add_tube_path (cmfm/model/tube_builder.hpp), and the
 // library's errors reported where the file says what they are about.
 void Loader::build_tubes() {
   for (const auto& entry : entries("tubes")) {

@@ -13,9 +13,9 @@
 
 #include "../format.hpp"
 #include "../input_file.hpp"
-#include "cmfm/atomic_file.hpp"
 #include "cmfm/error.hpp"
-#include "cmfm/mat_file.hpp"
+#include "cmfm/io/atomic_file.hpp"
+#include "cmfm/io/mat_file.hpp"
 
 namespace cmfm::control {
 

@@ -1,4 +1,4 @@
-#include "cmfm/coriolis_modes.hpp"
+#include "cmfm/modal/coriolis_modes.hpp"
 
 // GCC 12 reports a false use-after-free inside Spectra's dense Hessenberg eigensolver (an Eigen
 // temporary freed and reallocated by resize); the header is third-party and correct.
@@ -20,7 +20,7 @@
 
 #include "../format.hpp"
 #include "cmfm/error.hpp"
-#include "cmfm/modal.hpp"
+#include "cmfm/modal/undamped_modes.hpp"
 
 namespace cmfm {
 

@@ -1,4 +1,4 @@
-#include "cmfm/flow_sweep.hpp"
+#include "cmfm/modal/flow_sweep.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "cmfm/phase_difference.hpp"
+#include "cmfm/modal/phase_difference.hpp"
 
 #include <Eigen/Dense>
 #include <cmath>

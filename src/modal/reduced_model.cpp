@@ -1,4 +1,4 @@
-#include "cmfm/reduced_model.hpp"
+#include "cmfm/modal/reduced_model.hpp"
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/Dense>

@@ -1,4 +1,4 @@
-#include "cmfm/stability.hpp"
+#include "cmfm/modal/stability.hpp"
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/Eigenvalues>
@@ -7,7 +7,7 @@
 #include <cstdio>
 
 #include "cmfm/error.hpp"
-#include "cmfm/modal.hpp"
+#include "cmfm/modal/undamped_modes.hpp"
 
 namespace cmfm {
 
@@ -65,7 +65,7 @@ bool operating_stiffness_positive_definite(const System& system, const Operating
     throw InputError("stability", "the mass flow or pressure is not finite", "give finite values");
   const SparseMatrix stiffness = system.operating_stiffness(conditions.mass_flow, conditions.pressure);
   const SparseMatrix stiffness_transpose = stiffness.transpose();
-  // sym(K + N) + delta M: the undamped problem's matrix (modal.hpp) shifted by the zero-eigenvalue
+  // sym(K + N) + delta M: the undamped problem's matrix (undamped_modes.hpp) shifted by the zero-eigenvalue
   // threshold, positive definite iff every omega^2 > -delta (Sylvester).
   const SparseMatrix shifted =
       0.5 * (stiffness + stiffness_transpose) + default_zero_eigenvalue(system) * system.mass.free;

@@ -11,7 +11,7 @@
 
 #include "../assembly/mechanism.hpp"
 #include "cmfm/error.hpp"
-#include "cmfm/modal.hpp"
+#include "cmfm/modal/undamped_modes.hpp"
 
 namespace cmfm {
 

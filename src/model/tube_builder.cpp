@@ -1,6 +1,6 @@
-// A tube path added to a Model (cmfm/tube_builder.hpp): nodes, oriented tube elements, end
+// A tube path added to a Model (cmfm/model/tube_builder.hpp): nodes, oriented tube elements, end
 // conditions.
-#include "cmfm/tube_builder.hpp"
+#include "cmfm/model/tube_builder.hpp"
 
 #include <algorithm>
 #include <cmath>

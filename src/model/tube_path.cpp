@@ -1,5 +1,5 @@
-// Discretisation of a tube centre line (cmfm/tube_path.hpp): geometry, not file reading.
-#include "cmfm/tube_path.hpp"
+// Discretisation of a tube centre line (cmfm/model/tube_path.hpp): geometry, not file reading.
+#include "cmfm/model/tube_path.hpp"
 
 #include <algorithm>
 #include <cmath>

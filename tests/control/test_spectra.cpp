@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "cmfm/control/spectra.hpp"
+#include "cmfm/control/vibration_spectra.hpp"
 #include "cmfm/error.hpp"
 
 namespace cmfm::control {

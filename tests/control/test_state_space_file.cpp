@@ -11,7 +11,7 @@
 
 #include "cmfm/control/state_space_file.hpp"
 #include "cmfm/error.hpp"
-#include "cmfm/mat_file.hpp"
+#include "cmfm/io/mat_file.hpp"
 
 namespace {
 

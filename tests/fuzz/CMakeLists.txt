@@ -11,7 +11,7 @@ target_compile_options(fuzz_evaluation_loader PRIVATE ${cmfm_warnings} -fsanitiz
 target_link_options(fuzz_evaluation_loader PRIVATE -fsanitize=fuzzer)
 
 # The state-space file reader (cmfm/control/state_space_file.hpp) of `state_space:` plants: JSON,
-# and .mat (the reader of cmfm/mat_file.hpp under it).
+# and .mat (the reader of cmfm/io/mat_file.hpp under it).
 foreach(target fuzz_state_space_json fuzz_mat_reader)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE cmfm::control)

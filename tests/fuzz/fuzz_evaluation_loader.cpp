@@ -7,7 +7,7 @@
 #include <string>
 
 #include "cmfm/error.hpp"
-#include "cmfm/evaluation_file.hpp"
+#include "cmfm/io/evaluation_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "cmfm/error.hpp"
-#include "cmfm/model_file.hpp"
+#include "cmfm/io/model_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   cmfm::LoadOptions options;

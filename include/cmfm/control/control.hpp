@@ -11,5 +11,5 @@
 #include "cmfm/control/lti.hpp"
 #include "cmfm/control/lumped.hpp"
 #include "cmfm/control/metrics.hpp"
-#include "cmfm/control/spectra.hpp"
 #include "cmfm/control/state_space_file.hpp"
+#include "cmfm/control/vibration_spectra.hpp"

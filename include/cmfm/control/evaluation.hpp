@@ -20,7 +20,7 @@
 #include "cmfm/control/loops.hpp"
 #include "cmfm/control/lumped.hpp"
 #include "cmfm/control/metrics.hpp"
-#include "cmfm/control/spectra.hpp"
+#include "cmfm/control/vibration_spectra.hpp"
 #include "cmfm/error.hpp"
 #include "cmfm/progress.hpp"
 

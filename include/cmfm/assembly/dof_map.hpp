@@ -1,11 +1,11 @@
-// cmfm/dof_map.hpp: numbering of the free DOFs after supports, rigid links and the casing.
+// cmfm/assembly/dof_map.hpp: numbering of the free DOFs after supports, rigid links and the casing.
 #pragma once
 
 #include <cstddef>
 #include <string>
 #include <vector>
 
-#include "cmfm/model.hpp"
+#include "cmfm/model/model.hpp"
 
 namespace cmfm {
 

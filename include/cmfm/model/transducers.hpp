@@ -1,4 +1,4 @@
-// cmfm/transducers.hpp: actuators, sensors and named combinations of them (thesis Eq. 2.6,
+// cmfm/model/transducers.hpp: actuators, sensors and named combinations of them (thesis Eq. 2.6,
 // 2.15-2.16: M_act from a force pair, y_act = (s1 - s2)/2, y_cor = (s1 + s2)/2).
 #pragma once
 

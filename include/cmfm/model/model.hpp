@@ -1,8 +1,8 @@
-// cmfm/model.hpp: the description of a structure: nodes, elements, supports and the casing.
+// cmfm/model/model.hpp: the description of a structure: nodes, elements, supports and the casing.
 //
 // A Model holds named entities and validates each one as it is added, so that a bad value is
 // reported with the name of the entity that holds it. It stores no matrices: assemble()
-// (cmfm/assembly.hpp) turns it into a System.
+// (cmfm/assembly/assembly.hpp) turns it into a System.
 //
 // Example: a cantilever tube of 10 elements
 //
@@ -30,9 +30,9 @@
 #include <vector>
 
 #include "cmfm/error.hpp"
-#include "cmfm/material.hpp"
-#include "cmfm/section.hpp"
-#include "cmfm/transducers.hpp"
+#include "cmfm/model/material.hpp"
+#include "cmfm/model/section.hpp"
+#include "cmfm/model/transducers.hpp"
 
 namespace cmfm {
 
@@ -136,7 +136,7 @@ class Model {
   /// Fixes the given directions of a node to the ground (default: all six).
   void fix(std::size_t node, const std::vector<Direction>& directions = {});
   void fix(const std::string& node, const std::vector<Direction>& directions = {});
-  /// Attaches a node rigidly to the casing, whose motion x0 is prescribed (cmfm/assembly.hpp).
+  /// Attaches a node rigidly to the casing, whose motion x0 is prescribed (cmfm/assembly/assembly.hpp).
   void attach_to_casing(std::size_t node);
   /// The point about which the casing's rotations are taken (thesis sec. 2.5.1). Default: origin.
   void set_casing_reference(const Vector3& point);

@@ -1,4 +1,4 @@
-// cmfm/phase_difference.hpp: what two displacement sensors see of a Coriolis mode (thesis
+// cmfm/modal/phase_difference.hpp: what two displacement sensors see of a Coriolis mode (thesis
 // §2.3.2, Eq. 2.14-2.20; App. B, Eq. B.19-B.33).
 //
 // A tube oscillating in an actuation mode v (v^T M v = 1) gives the sensors the complex
@@ -18,9 +18,9 @@
 #include <functional>
 #include <vector>
 
-#include "cmfm/assembly.hpp"
-#include "cmfm/coriolis_modes.hpp"
+#include "cmfm/assembly/assembly.hpp"
 #include "cmfm/error.hpp"
+#include "cmfm/modal/coriolis_modes.hpp"
 
 namespace cmfm {
 

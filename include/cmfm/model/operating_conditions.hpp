@@ -1,4 +1,4 @@
-// cmfm/operating_conditions.hpp: the operating point of a meter (mass flow and pressure), as a
+// cmfm/model/operating_conditions.hpp: the operating point of a meter (mass flow and pressure), as a
 // model file gives it and as the modal analyses take it.
 #pragma once
 

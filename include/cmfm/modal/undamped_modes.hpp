@@ -1,4 +1,4 @@
-// cmfm/modal.hpp: undamped modes of an assembled System.
+// cmfm/modal/undamped_modes.hpp: undamped modes of an assembled System.
 //
 // Solves (K + N_s) v = omega^2 M v for the modes nearest a shift sigma, where
 // N_s = sym(Phi^2 N2 + p Np) is the symmetric part of the flow and pressure stiffness (N is not
@@ -18,7 +18,7 @@
 #include <Eigen/Core>
 #include <optional>
 
-#include "cmfm/assembly.hpp"
+#include "cmfm/assembly/assembly.hpp"
 #include "cmfm/progress.hpp"
 
 namespace cmfm {

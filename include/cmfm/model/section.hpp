@@ -1,4 +1,4 @@
-// cmfm/section.hpp: beam cross-sections.
+// cmfm/model/section.hpp: beam cross-sections.
 #pragma once
 
 #include <string>

@@ -1,7 +1,7 @@
-// cmfm/matrix_market.hpp: MatrixMarket export of the assembled matrices and the DOF map.
+// cmfm/io/matrix_market.hpp: MatrixMarket export of the assembled matrices and the DOF map.
 //
 // Files are written at full precision (17 significant digits, so that a double round-trips), each
-// atomically, and a directory of them as one set (cmfm/atomic_file.hpp): a failed export never
+// atomically, and a directory of them as one set (cmfm/io/atomic_file.hpp): a failed export never
 // leaves a half-written file or a directory that mixes two exports.
 #pragma once
 
@@ -9,8 +9,8 @@
 
 #include <Eigen/Core>
 
-#include "cmfm/assembly.hpp"
-#include "cmfm/reduced_model.hpp"
+#include "cmfm/assembly/assembly.hpp"
+#include "cmfm/modal/reduced_model.hpp"
 
 namespace cmfm {
 

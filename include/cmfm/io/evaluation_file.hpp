@@ -1,4 +1,4 @@
-// cmfm/evaluation_file.hpp: control-evaluation files (docs/control-format.md) and the state-space
+// cmfm/io/evaluation_file.hpp: control-evaluation files (docs/control-format.md) and the state-space
 // files cmfm-control reads as plants.
 //
 // An evaluation file names plants (lumped, modal, or a state-space file written by

@@ -1,4 +1,4 @@
-// cmfm/mat_file.hpp: MATLAB v5 .mat files (matio), for state-space models and other exports.
+// cmfm/io/mat_file.hpp: MATLAB v5 .mat files (matio), for state-space models and other exports.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,8 +1,8 @@
-// cmfm/model_file.hpp: YAML model files (format reference: docs/model-format.md).
+// cmfm/io/model_file.hpp: YAML model files (format reference: docs/model-format.md).
 //
 // load_model_file() reads a file (and the files it includes), evaluates the parameters and the
 // arithmetic in numeric fields (muparser), and builds a Model, its tube paths through
-// add_tube_path (cmfm/tube_builder.hpp). Every error is an InputFileError whose where() is
+// add_tube_path (cmfm/model/tube_builder.hpp). Every error is an InputFileError whose where() is
 // "file:line:column" of the offending YAML node.
 #pragma once
 
@@ -12,10 +12,10 @@
 #include <utility>
 #include <vector>
 
-#include "cmfm/assembly.hpp"
+#include "cmfm/assembly/assembly.hpp"
 #include "cmfm/error.hpp"
-#include "cmfm/model.hpp"
-#include "cmfm/operating_conditions.hpp"
+#include "cmfm/model/model.hpp"
+#include "cmfm/model/operating_conditions.hpp"
 
 namespace cmfm {
 

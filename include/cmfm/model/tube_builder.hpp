@@ -1,7 +1,7 @@
-// cmfm/tube_builder.hpp: a tube path added to a Model as a chain of fluid-conveying elements.
+// cmfm/model/tube_builder.hpp: a tube path added to a Model as a chain of fluid-conveying elements.
 //
 // add_tube_path() is what a `tubes:` entry of a model file does (docs/model-format.md §10): it
-// discretises the path (cmfm/tube_path.hpp), adds a node at every point and a tube element between
+// discretises the path (cmfm/model/tube_path.hpp), adds a node at every point and a tube element between
 // neighbours, orients the elements and holds the ends.
 //
 // Example: a U of two legs and two rounded corners, clamped to the casing at both feet
@@ -23,8 +23,8 @@
 #include <vector>
 
 #include "cmfm/error.hpp"
-#include "cmfm/model.hpp"
-#include "cmfm/tube_path.hpp"
+#include "cmfm/model/model.hpp"
+#include "cmfm/model/tube_path.hpp"
 
 namespace cmfm {
 

@@ -1,4 +1,4 @@
-#include "cmfm/control/spectra.hpp"
+#include "cmfm/control/vibration_spectra.hpp"
 
 #include <algorithm>
 #include <cctype>

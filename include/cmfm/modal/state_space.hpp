@@ -1,4 +1,4 @@
-// cmfm/state_space.hpp: reduced state-space models (thesis Eq. 2.8) and frequency responses.
+// cmfm/modal/state_space.hpp: reduced state-space models (thesis Eq. 2.8) and frequency responses.
 //
 // On a mass-orthonormal basis V (q = V z + R x0, V^T M V = I) the model is
 //   z'' + (D_z + Phi C_red) z' + (K_red + N_red) z = B_z u - F_dis a0        (ReducedModel)
@@ -21,11 +21,11 @@
 #include <string>
 #include <vector>
 
-#include "cmfm/assembly.hpp"
+#include "cmfm/assembly/assembly.hpp"
+#include "cmfm/assembly/transducer_matrices.hpp"
 #include "cmfm/control/state_space_file.hpp"
-#include "cmfm/model.hpp"
-#include "cmfm/reduced_model.hpp"
-#include "cmfm/transducer_matrices.hpp"
+#include "cmfm/modal/reduced_model.hpp"
+#include "cmfm/model/model.hpp"
 
 namespace cmfm {
 
@@ -77,11 +77,5 @@ std::vector<Eigen::MatrixXcd> frequency_response(const StateSpace& model,
 std::vector<Eigen::MatrixXcd> full_frequency_response(const Model& model, const System& system,
                                                       const StateSpaceOptions& options,
                                                       const std::vector<double>& frequencies_hz);
-
-/// The reference height h along `direction` (from the model's casing reference point) at which a
-/// casing rotation about `axis` (0 x, 1 y, 2 z) stops exciting basis vector `mode`:
-/// F_dis(mode, R_axis) + h F_dis(mode, t) . (direction x e_axis) = 0 (thesis §2.5.1, Fig. 2.11).
-/// Throws InputError when the translation part vanishes (no such height).
-double percussion_height(const ReducedModel& reduced, int mode, int axis, const Eigen::Vector3d& direction);
 
 }  // namespace cmfm

@@ -1,6 +1,6 @@
-// cmfm/assembly.hpp: sparse assembly of M, D, K, C1, N2 and Np of a Model.
+// cmfm/assembly/assembly.hpp: sparse assembly of M, D, K, C1, N2 and Np of a Model.
 //
-// The free DOFs q (cmfm/dof_map.hpp) and the prescribed casing DOFs x0 (3 translations and 3
+// The free DOFs q (cmfm/assembly/dof_map.hpp) and the prescribed casing DOFs x0 (3 translations and 3
 // small rotations about the casing reference point) split every matrix into the free-free
 // partition (M11, ...) and the free-casing coupling (M12, ...); thesis Eq. (2.1)-(2.3):
 //
@@ -13,8 +13,8 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 
-#include "cmfm/dof_map.hpp"
-#include "cmfm/model.hpp"
+#include "cmfm/assembly/dof_map.hpp"
+#include "cmfm/model/model.hpp"
 #include "cmfm/progress.hpp"
 
 namespace cmfm {

@@ -1,4 +1,4 @@
-// cmfm/flow_sweep.hpp: Coriolis modes against mass flow on a reduced model, with the modes tracked
+// cmfm/modal/flow_sweep.hpp: Coriolis modes against mass flow on a reduced model, with the modes tracked
 // from step to step and the first loss of stability located by bisection (thesis §2.3.1; the
 // divergence and flutter of pipes conveying fluid, Paidoussis vol. 1 ch. 3-4).
 //
@@ -8,7 +8,7 @@
 //     MAC_ij = |z_i^H z_j|^2 / (|z_i|^2 |z_j|^2) (greedy, best pairs first);
 //   - stability: the step is unstable when some eigenvalue of the whole reduced problem (not
 //     only the tracked modes) has Re s > growth_tolerance * |s|_max (assess_stability,
-//     cmfm/stability.hpp); the kind is divergence when that eigenvalue is real (a frequency has
+//     cmfm/modal/stability.hpp); the kind is divergence when that eigenvalue is real (a frequency has
 //     gone through zero), flutter when it oscillates (a growth rate has crossed zero at omega > 0);
 //   - between two stable steps whose reduced stiffness has a different number of negative
 //     eigenvalues, the change points are located and probed: a divergence window that opens and
@@ -19,9 +19,9 @@
 #include <optional>
 #include <vector>
 
-#include "cmfm/coriolis_modes.hpp"
-#include "cmfm/reduced_model.hpp"
-#include "cmfm/stability.hpp"
+#include "cmfm/modal/coriolis_modes.hpp"
+#include "cmfm/modal/reduced_model.hpp"
+#include "cmfm/modal/stability.hpp"
 
 namespace cmfm {
 

@@ -1,4 +1,4 @@
-// cmfm/reduced_model.hpp: projection of a System on a mass-orthonormal basis (thesis Eq. 2.4,
+// cmfm/modal/reduced_model.hpp: projection of a System on a mass-orthonormal basis (thesis Eq. 2.4,
 // 2.9-2.11, 2.26).
 //
 // With q = V z and V^T M V = I:
@@ -11,8 +11,8 @@
 
 #include <Eigen/Core>
 
-#include "cmfm/assembly.hpp"
-#include "cmfm/modal.hpp"
+#include "cmfm/assembly/assembly.hpp"
+#include "cmfm/modal/undamped_modes.hpp"
 #include "cmfm/progress.hpp"
 
 namespace cmfm {

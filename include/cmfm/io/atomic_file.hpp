@@ -1,4 +1,4 @@
-// cmfm/atomic_file.hpp: whole-or-nothing file output.
+// cmfm/io/atomic_file.hpp: whole-or-nothing file output.
 //
 // One file: written to a unique temporary in the target's directory (".NAME.RANDOM.partial",
 // created exclusively, never through a symlink), fsynced, renamed onto the target and the directory

@@ -1,4 +1,4 @@
-// cmfm/material.hpp: structural materials and conveyed fluids (SI units).
+// cmfm/model/material.hpp: structural materials and conveyed fluids (SI units).
 #pragma once
 
 #include <string>

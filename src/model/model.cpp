@@ -1,153 +1,17 @@
-#include "cmfm/model.hpp"
+#include "cmfm/model/model.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
-#include "cmfm/constants.hpp"
+#include "../format.hpp"
 #include "cmfm/error.hpp"
-#include "format.hpp"
+#include "require.hpp"
 
 namespace cmfm {
-
-namespace {
-
-// Throws unless value is finite and > 0 (or >= 0 when zero_allowed).
-void require_positive(double value, const std::string& where, const std::string& what,
-                      const std::string& unit, bool zero_allowed = false, const Entity& entity = {}) {
-  const bool ok = std::isfinite(value) && (zero_allowed ? value >= 0 : value > 0);
-  if (!ok) {
-    throw InputError(
-        where,
-        what + " is " + detail::format_number(value) + " " + unit + " but must be " +
-            (zero_allowed ? "zero or positive" : "positive") + " and finite",
-        "give a " + std::string(zero_allowed ? "non-negative" : "positive") + " value in SI units", entity);
-  }
-}
-
-void require_finite(const Vector3& v, const std::string& where, const std::string& what,
-                    const Entity& entity = {}) {
-  if (!v.allFinite())
-    throw InputError(where, what + " has a non-finite component", "give finite coordinates in metres",
-                     entity);
-}
-
-}  // namespace
 
 const char* direction_name(int direction) {
   static const char* names[] = {"ux", "uy", "uz", "rx", "ry", "rz"};
   return (direction >= 0 && direction < 6) ? names[direction] : "?";
-}
-
-Material Material::from_poisson(std::string name, double youngs_modulus, double poisson_ratio,
-                                double density) {
-  if (!(std::isfinite(poisson_ratio) && poisson_ratio > -1.0 && poisson_ratio < 0.5)) {
-    throw InputError(
-        "material '" + name + "'",
-        "Poisson's ratio is " + detail::format_number(poisson_ratio) + " but must lie in (-1, 0.5)",
-        "give nu of the material (0.3 for steel)");
-  }
-  Material material{std::move(name), youngs_modulus, youngs_modulus / (2.0 * (1.0 + poisson_ratio)), density};
-  material.validate();
-  return material;
-}
-
-void Material::validate() const {
-  const std::string where = "material '" + name + "'";
-  require_positive(youngs_modulus, where, "Young's modulus E", "Pa");
-  require_positive(shear_modulus, where, "shear modulus G", "Pa");
-  require_positive(density, where, "density", "kg/m^3", true);
-  const double nu = poisson_ratio();
-  if (!(nu > -1.0 && nu < 0.5)) {
-    throw InputError(where,
-                     "E and G give Poisson's ratio nu = E / (2 G) - 1 = " + detail::format_number(nu) +
-                         ", outside (-1, 0.5)",
-                     "check E and G (for steel G is about E / 2.6)");
-  }
-}
-
-void Fluid::validate() const {
-  const std::string where = "fluid '" + name + "'";
-  require_positive(density, where, "density", "kg/m^3");
-  if (!std::isfinite(pressure))
-    throw InputError(where, "pressure is not finite", "give the gauge pressure in Pa");
-}
-
-Section Section::circular_tube(std::string name, double outer_diameter, double wall) {
-  const std::string where = "section '" + name + "'";
-  require_positive(outer_diameter, where, "outer diameter", "m");
-  require_positive(wall, where, "wall thickness", "m");
-  if (!(wall < 0.5 * outer_diameter)) {
-    throw InputError(where,
-                     "wall " + detail::format_number(wall) + " m is not less than half the outer diameter " +
-                         detail::format_number(outer_diameter) + " m, so the bore would be " +
-                         detail::format_number(outer_diameter - 2 * wall) + " m",
-                     "make the wall thinner than D/2, or use circular_rod for a solid section");
-  }
-  const double bore = outer_diameter - 2.0 * wall;
-  Section section;
-  section.name_ = std::move(name);
-  section.kind_ = Kind::circular_tube;
-  section.outer_diameter_ = outer_diameter;
-  section.wall_ = wall;
-  section.area_ = pi / 4.0 * (outer_diameter * outer_diameter - bore * bore);
-  section.second_moment_y_ = pi / 64.0 * (std::pow(outer_diameter, 4) - std::pow(bore, 4));
-  section.second_moment_z_ = section.second_moment_y_;
-  section.torsion_constant_ = 2.0 * section.second_moment_y_;
-  section.bore_area_ = pi / 4.0 * bore * bore;
-  return section;
-}
-
-Section Section::circular_rod(std::string name, double diameter) {
-  require_positive(diameter, "section '" + name + "'", "diameter", "m");
-  Section section;
-  section.name_ = std::move(name);
-  section.kind_ = Kind::circular_tube;
-  section.outer_diameter_ = diameter;
-  section.wall_ = diameter / 2.0;
-  section.area_ = pi / 4.0 * diameter * diameter;
-  section.second_moment_y_ = pi / 64.0 * std::pow(diameter, 4);
-  section.second_moment_z_ = section.second_moment_y_;
-  section.torsion_constant_ = 2.0 * section.second_moment_y_;
-  return section;
-}
-
-Section Section::generic(std::string name, double area, double second_moment_y, double second_moment_z,
-                         double torsion_constant, double shear_area_y, double shear_area_z,
-                         double bore_area) {
-  Section section;
-  section.name_ = std::move(name);
-  section.kind_ = Kind::generic;
-  section.area_ = area;
-  section.second_moment_y_ = second_moment_y;
-  section.second_moment_z_ = second_moment_z;
-  section.torsion_constant_ = torsion_constant;
-  section.shear_area_y_ = shear_area_y;
-  section.shear_area_z_ = shear_area_z;
-  section.bore_area_ = bore_area;
-  section.validate();
-  return section;
-}
-
-double Section::shear_area(int axis, double poisson_ratio) const {
-  if (kind_ == Kind::generic)
-    return axis == 1 ? shear_area_y_ : shear_area_z_;
-  // Cowper (1966), J. Appl. Mech. 33:335-340, hollow circular section.
-  const double m = (outer_diameter_ - 2.0 * wall_) / outer_diameter_;
-  const double m2 = m * m, s = (1.0 + m2) * (1.0 + m2), nu = poisson_ratio;
-  const double kappa = 6.0 * (1.0 + nu) * s / ((7.0 + 6.0 * nu) * s + (20.0 + 12.0 * nu) * m2);
-  return kappa * area_;
-}
-
-void Section::validate() const {
-  const std::string where = "section '" + name_ + "'";
-  require_positive(area_, where, "area A", "m^2");
-  require_positive(second_moment_y_, where, "second moment Iy", "m^4");
-  require_positive(second_moment_z_, where, "second moment Iz", "m^4");
-  require_positive(torsion_constant_, where, "torsion constant J", "m^4");
-  require_positive(shear_area_y_, where, "shear area A_sy", "m^2", true);
-  require_positive(shear_area_z_, where, "shear area A_sz", "m^2", true);
-  require_positive(bore_area_, where, "bore area", "m^2", true);
-  // D and the wall of a circular section need no check here: only its factories set them.
 }
 
 // ---- Model -------------------------------------------------------------------------------
@@ -156,7 +20,7 @@ std::size_t Model::add_node(const std::string& name, const Vector3& position) {
   if (name.empty())
     throw InputError("node " + std::to_string(nodes_.size()), "has no name", "give every node a unique name");
   const Entity entity{Entity::Kind::node, name};
-  require_finite(position, "node '" + name + "'", "position", entity);
+  detail::require_finite(position, "node '" + name + "'", "position", entity);
   if (!node_names_.emplace(name, nodes_.size()).second) {
     throw InputError("node '" + name + "'", "the name is used twice", "give every node a unique name",
                      entity);
@@ -272,7 +136,7 @@ std::size_t Model::add_tube(const Beam& beam, std::size_t fluid, double flow_fra
     throw InputError(who, "section '" + sections_[beam.section].name() + "' has no bore",
                      "use a circular tube section or give the generic section a bore area", entity);
   }
-  require_positive(flow_fraction, who, "flow fraction", "", true, entity);
+  detail::require_positive(flow_fraction, who, "flow fraction", "", true, entity);
   claim_element_name(beam.name);
   tubes_.push_back({beam, fluid, flow_fraction});
   return tubes_.size() - 1;
@@ -301,7 +165,7 @@ std::size_t Model::add_rigid_body(const RigidBody& body) {
   const std::string who = "rigid body '" + body.name + "'";
   const Entity entity{Entity::Kind::element, body.name};
   check_node(body.node, who, entity);
-  require_positive(body.mass, who, "mass", "kg", true, entity);
+  detail::require_positive(body.mass, who, "mass", "kg", true, entity);
   if (!body.inertia.allFinite() || !body.center_of_mass.allFinite()) {
     throw InputError(who, "inertia or centre of mass is not finite", "give finite values in SI units",
                      entity);
@@ -491,13 +355,13 @@ void Model::attach_to_casing(std::size_t node) {
 }
 
 void Model::set_casing_reference(const Vector3& point) {
-  require_finite(point, "casing", "reference point");
+  detail::require_finite(point, "casing", "reference point");
   casing_reference_ = point;
 }
 
 void Model::set_rayleigh_damping(double alpha, double beta) {
-  require_positive(alpha, "Rayleigh damping", "alpha", "1/s", true);
-  require_positive(beta, "Rayleigh damping", "beta", "s", true);
+  detail::require_positive(alpha, "Rayleigh damping", "alpha", "1/s", true);
+  detail::require_positive(beta, "Rayleigh damping", "beta", "s", true);
   rayleigh_alpha_ = alpha;
   rayleigh_beta_ = beta;
 }

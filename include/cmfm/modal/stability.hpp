@@ -1,4 +1,4 @@
-// cmfm/stability.hpp: is an operating point (mass flow Phi, pressure p) stable? The one
+// cmfm/modal/stability.hpp: is an operating point (mass flow Phi, pressure p) stable? The one
 // assessment every command runs (issue 13; Paidoussis vol. 1 ch. 3, the stability of pipes
 // conveying fluid).
 //
@@ -21,11 +21,11 @@
 #include <string>
 #include <vector>
 
-#include "cmfm/assembly.hpp"
+#include "cmfm/assembly/assembly.hpp"
 #include "cmfm/constants.hpp"
 #include "cmfm/control/state_space_file.hpp"
-#include "cmfm/coriolis_modes.hpp"
-#include "cmfm/reduced_model.hpp"
+#include "cmfm/modal/coriolis_modes.hpp"
+#include "cmfm/modal/reduced_model.hpp"
 
 namespace cmfm {
 

@@ -1,4 +1,4 @@
-// cmfm/coriolis_modes.hpp: the quadratic eigenproblem of a fluid-conveying structure (thesis
+// cmfm/modal/coriolis_modes.hpp: the quadratic eigenproblem of a fluid-conveying structure (thesis
 // Eq. 2.12, with damping and the flow stiffness):
 //
 //   (K + N + s (C + D) + s^2 M) v = 0,  C = Phi C1,  N = Phi^2 N2 + p Np,  s = -sigma + i omega,
@@ -20,11 +20,11 @@
 #include <complex>
 #include <vector>
 
-#include "cmfm/assembly.hpp"
+#include "cmfm/assembly/assembly.hpp"
 #include "cmfm/constants.hpp"
-#include "cmfm/operating_conditions.hpp"
+#include "cmfm/modal/reduced_model.hpp"
+#include "cmfm/model/operating_conditions.hpp"
 #include "cmfm/progress.hpp"
-#include "cmfm/reduced_model.hpp"
 
 namespace cmfm {
 

@@ -1,4 +1,4 @@
-// cmfm/control/spectra.hpp: vibration spectra (one-sided acceleration PSDs), the generic
+// cmfm/control/vibration_spectra.hpp: vibration spectra (one-sided acceleration PSDs), the generic
 // vibration criteria as PSDs, and measured PSDs from CSV files.
 //
 // Units: frequency [Hz], acceleration PSD [(m/s^2)^2/Hz] (one-sided: the mean square is the integral

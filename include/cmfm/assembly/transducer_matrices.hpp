@@ -1,4 +1,4 @@
-// cmfm/transducer_matrices.hpp: actuators and sensors as matrices on the free DOFs q and the
+// cmfm/assembly/transducer_matrices.hpp: actuators and sensors as matrices on the free DOFs q and the
 // casing DOFs x0 of an assembled System (thesis Eq. 2.6-2.7: the input vector of M_act and the
 // output rows Gamma_s1, Gamma_s2; Eq. 2.15-2.16 for the combinations y_act, y_cor).
 //
@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "cmfm/assembly.hpp"
-#include "cmfm/model.hpp"
+#include "cmfm/assembly/assembly.hpp"
+#include "cmfm/model/model.hpp"
 
 namespace cmfm {
 

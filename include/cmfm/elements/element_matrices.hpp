@@ -1,4 +1,4 @@
-// cmfm/elements.hpp: element matrices (the formulation is derived in docs/formulation.md).
+// cmfm/elements/element_matrices.hpp: element matrices (the formulation is derived in docs/formulation.md).
 //
 // Beam-type elements use the local frame x = axis (node a to node b), y from the orientation
 // vector, z = x cross y, and the local DOF order [u1 v1 w1 rx1 ry1 rz1 u2 v2 w2 rx2 ry2 rz2]
@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "cmfm/model.hpp"
+#include "cmfm/model/model.hpp"
 
 namespace cmfm {
 

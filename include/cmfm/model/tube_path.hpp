@@ -1,4 +1,4 @@
-// cmfm/tube_path.hpp: a tube centre line from a polyline with bend radii, split into elements.
+// cmfm/model/tube_path.hpp: a tube centre line from a polyline with bend radii, split into elements.
 #pragma once
 
 #include <cstddef>
@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "cmfm/error.hpp"
-#include "cmfm/model.hpp"
+#include "cmfm/model/model.hpp"
 
 namespace cmfm {
 
