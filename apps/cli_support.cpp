@@ -30,17 +30,6 @@ void print_warnings(const cmfm::ModelFile& file) {
   }
 }
 
-// R^T M11 R + R^T M12 + M12^T R + M22 (its (0,0) entry is the total mass): the casing motion x0
-// moves all of it.
-cmfm::Matrix6 rigid_mass(const cmfm::System& system) {
-  const Eigen::MatrixXd m12(system.mass.casing);
-  const Eigen::MatrixXd r = system.rigid_influence;
-  const Eigen::MatrixXd mr = system.mass.free * r;
-  cmfm::Matrix6 out = r.transpose() * mr + r.transpose() * m12 + m12.transpose() * r;
-  out += system.mass.casing_casing;
-  return out;
-}
-
 std::pair<cmfm::ModelFile, cmfm::System> load_and_assemble(const Common& common, Progress& progress) {
   progress.stage("loading " + common.model_path);
   cmfm::ModelFile file = cmfm::load_model_file(common.model_path, load_options(common));

@@ -37,8 +37,6 @@ struct Common {
 
 cmfm::LoadOptions load_options(const Common& common);
 void print_warnings(const cmfm::ModelFile& file);
-/// The rigid-body mass matrix of everything that moves with the casing motion x0.
-cmfm::Matrix6 rigid_mass(const cmfm::System& system);
 /// Loads the model file (printing its warnings, keeping its locations in common.loaded) and
 /// assembles it.
 std::pair<cmfm::ModelFile, cmfm::System> load_and_assemble(const Common& common, Progress& progress);

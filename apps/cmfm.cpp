@@ -44,7 +44,6 @@ using cli::kExitBadInput;
 using cli::kExitNumerical;
 using cli::load_and_assemble;
 using cli::Progress;
-using cli::rigid_mass;
 const char* kAxes[6] = {"x", "y", "z", "Rx", "Ry", "Rz"};
 
 // CLI11 converts option values itself and reports a failure as "Could not convert: --mode = abc"
@@ -214,9 +213,9 @@ int run_modes(const Common& common, int count, std::optional<double> flow) {
   progress.stage("solving for " + std::to_string(options.count) + " modes");
   const cmfm::ModalBasis modes = cmfm::undamped_modes(system, options, progress.callback());
   // Effective modal mass per casing direction, as a share of the rigid-body mass / inertia.
-  const Eigen::MatrixXd gamma = modes.shapes.transpose() * (system.mass.free * system.rigid_influence +
-                                                            Eigen::MatrixXd(system.mass.casing));
-  const cmfm::Matrix6 rigid = rigid_mass(system);
+  const Eigen::Matrix<double, Eigen::Dynamic, 6> effective_masses =
+      cmfm::effective_modal_masses(system, modes);
+  const cmfm::Matrix6 rigid = cmfm::rigid_body_mass(system);
   // The undamped modes leave out the Coriolis coupling: stability needs the quadratic problem,
   // here projected on the modes just found.
   const cli::StabilityReport stability = cmfm::assess_operating_point(
@@ -230,7 +229,7 @@ int run_modes(const Common& common, int count, std::optional<double> flow) {
     int dominant = 0;
     double best = -1;
     for (int d = 0; d < 6; ++d) {
-      const double value = gamma(i, d) * gamma(i, d);
+      const double value = effective_masses(i, d);
       effective[kAxes[d]] = value;
       const double share = rigid(d, d) > 0 ? value / rigid(d, d) : 0;
       if (share > best) {

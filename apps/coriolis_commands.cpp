@@ -345,10 +345,8 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
     out.update(phase_json(*projected));
     out["seconds"] = projection_seconds;
     // Modal participation of y_act and y_cor (Eq. 2.18-2.19) over the basis vectors.
-    const Eigen::RowVectorXd act =
-        0.5 * (sensors.rows[0] - (projected->phase.antiphase ? 1.0 : -1.0) * sensors.rows[1]);
-    const Eigen::RowVectorXd cor =
-        0.5 * (sensors.rows[0] + (projected->phase.antiphase ? 1.0 : -1.0) * sensors.rows[1]);
+    const auto [act, cor] =
+        cmfm::actuation_and_coriolis_rows(sensors.rows[0], sensors.rows[1], projected->phase.antiphase);
     const Eigen::RowVectorXd act_modal = act * reduced->model.basis, cor_modal = cor * reduced->model.basis;
     out["participation"] = {
         {"y_act", std::vector<double>(act_modal.data(), act_modal.data() + act_modal.size())},

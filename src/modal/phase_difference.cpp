@@ -174,4 +174,10 @@ int nearest_mode(const std::vector<CoriolisMode>& modes, double target_hz) {
   return nearest;
 }
 
+std::pair<Eigen::RowVectorXd, Eigen::RowVectorXd> actuation_and_coriolis_rows(
+    const Eigen::RowVectorXd& first_sensor, const Eigen::RowVectorXd& second_sensor, bool antiphase) {
+  const double sign = antiphase ? 1.0 : -1.0;
+  return {0.5 * (first_sensor - sign * second_sensor), 0.5 * (first_sensor + sign * second_sensor)};
+}
+
 }  // namespace cmfm

@@ -135,4 +135,22 @@ ModalBasis undamped_modes(const System& system, const ModalOptions& options,
   return basis;
 }
 
+Matrix6 rigid_body_mass(const System& system) {
+  const Eigen::MatrixXd casing_coupling(system.mass.casing);
+  const Eigen::MatrixXd& influence = system.rigid_influence;
+  const Eigen::MatrixXd carried = system.mass.free * influence;
+  Matrix6 out = influence.transpose() * carried + influence.transpose() * casing_coupling +
+                casing_coupling.transpose() * influence;
+  out += system.mass.casing_casing;
+  return out;
+}
+
+Eigen::Matrix<double, Eigen::Dynamic, 6> effective_modal_masses(const System& system,
+                                                                const ModalBasis& modes) {
+  const Eigen::MatrixXd participation =
+      modes.shapes.transpose() *
+      (system.mass.free * system.rigid_influence + Eigen::MatrixXd(system.mass.casing));
+  return participation.cwiseAbs2();
+}
+
 }  // namespace cmfm

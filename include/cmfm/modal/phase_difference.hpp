@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 #include <complex>
 #include <functional>
+#include <utility>
 #include <vector>
 
 #include "cmfm/assembly/assembly.hpp"
@@ -65,6 +66,13 @@ struct PhaseDifference {
 /// the mode has no frequency (omega = 0).
 PhaseDifference phase_difference(const CoriolisMode& mode, const Eigen::RowVectorXd& first_sensor,
                                  const Eigen::RowVectorXd& second_sensor, double mass_flow);
+
+/// The rows of the differential and common-mode outputs of two sensors (Eq. 2.18-2.19): for
+/// sensors in antiphase (either side of a twist axis) y_act = (g1 - g2)/2 and y_cor = (g1 + g2)/2,
+/// for sensors in phase the other way round (App. B's translational actuation mode); `antiphase`
+/// as PhaseDifference::antiphase. Times a basis V they are each output's participation per vector.
+std::pair<Eigen::RowVectorXd, Eigen::RowVectorXd> actuation_and_coriolis_rows(
+    const Eigen::RowVectorXd& first_sensor, const Eigen::RowVectorXd& second_sensor, bool antiphase);
 
 /// The mass flow [kg/s] at which read_mode takes the flow sensitivity of a meter at zero flow:
 /// small enough for the linear regime of any meter (dt is linear in Phi up to far larger flows),

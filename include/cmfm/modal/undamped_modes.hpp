@@ -88,4 +88,16 @@ void check_mechanisms(const System& system, const ProgressCallback& progress = {
 ModalBasis undamped_modes(const System& system, const ModalOptions& options = {},
                           const ProgressCallback& progress = {});
 
+/// The rigid-body mass of the casing motion x0: R^T M11 R + R^T M12 + M12^T R + M22 [kg, kg m,
+/// kg m^2], about the casing reference point (its (0, 0) entry is the total moving mass).
+Matrix6 rigid_body_mass(const System& system);
+
+/// The effective modal mass of every mode for each casing motion x, y, z, Rx, Ry, Rz (m x 6,
+/// [kg] and [kg m^2]): Gamma_id^2 with Gamma = V^T (M11 R + M12), the participation of mode i in
+/// the casing's inertia load. Over all modes of a model (V V^T = M11^-1) each column sums to the
+/// diagonal of R^T M11 R + R^T M12 + M12^T R + M12^T M11^-1 M12: rigid_body_mass with M22 (the mass
+/// the casing carries at its own nodes) replaced by the part of it the free DOFs feel.
+Eigen::Matrix<double, Eigen::Dynamic, 6> effective_modal_masses(const System& system,
+                                                                const ModalBasis& modes);
+
 }  // namespace cmfm
