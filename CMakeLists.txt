@@ -63,7 +63,7 @@ add_library(cmfm_control
   src/io/atomic_file.cpp
   src/io/mat_file.cpp
   src/io/mat_reader.cpp
-  src/io/state_space_file.cpp
+  src/control/state_space_file.cpp
   src/io/evaluation_file.cpp
   src/control/lti.cpp
   src/control/frequency_response.cpp
