@@ -85,4 +85,27 @@ std::string read_input_file(const std::string& path, std::size_t max_bytes, cons
   return text;
 }
 
+std::string read_input_text(const std::string& path, std::size_t max_bytes, const std::string& what) {
+  try {
+    return read_input_file(path, max_bytes, what);
+  } catch (const IoError&) {
+    throw;
+  } catch (const InputError& error) {
+    throw InputFileError({path, 1, 1}, error.problem(), error.fix());
+  }
+}
+
+SourceLocation position_in(const std::string& text, std::size_t at, const std::string& file) {
+  int line = 1, column = 1;
+  for (std::size_t k = 0; k < at && k < text.size(); ++k) {
+    if (text[k] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  return {file, line, column};
+}
+
 }  // namespace cmfm::detail

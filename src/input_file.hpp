@@ -6,6 +6,8 @@
 #include <cstddef>
 #include <string>
 
+#include "cmfm/error.hpp"
+
 namespace cmfm::detail {
 
 /// What a file of this st_mode is, for messages: "a directory", "a FIFO (named pipe)", "a device",
@@ -19,5 +21,12 @@ const char* kind_of(mode_t mode);
 /// `max_bytes` is refused from its size, before any allocation. `what` names the file in messages
 /// ("the model file", "the PSD file"). Throws InputError whose where() is "path:1:1".
 std::string read_input_file(const std::string& path, std::size_t max_bytes, const std::string& what);
+
+/// read_input_file, with its refusal as an InputFileError at path:1:1 (IoError passes as it is):
+/// for loaders whose other errors are InputFileErrors too.
+std::string read_input_text(const std::string& path, std::size_t max_bytes, const std::string& what);
+
+/// Line and column (1-based) of byte offset `at` in text (lines end with '\n').
+SourceLocation position_in(const std::string& text, std::size_t at, const std::string& file);
 
 }  // namespace cmfm::detail

@@ -13,6 +13,7 @@
 
 #include "../format.hpp"
 #include "../input_file.hpp"
+#include "../json_rows.hpp"
 #include "cmfm/error.hpp"
 #include "cmfm/io/atomic_file.hpp"
 #include "cmfm/io/mat_file.hpp"
@@ -51,20 +52,6 @@ void refuse_discrete_time(const SourceLocation& where, const std::string& name, 
                            name + "'");
 }
 
-// The 1-based line and column of the byte at the 0-based `offset` of `source`.
-SourceLocation location_of(const std::string& path, const std::string& source, std::size_t offset) {
-  SourceLocation where{path, 1, 1};
-  for (std::size_t i = 0; i < offset && i < source.size(); ++i) {
-    if (source[i] == '\n') {
-      ++where.line;
-      where.column = 1;
-    } else {
-      ++where.column;
-    }
-  }
-  return where;
-}
-
 // Where the key `"key":` of a JSON text is (its opening quote), or 1:1 when it is not there: the
 // parsed document keeps no positions (nlohmann 3.11), and a key is the place a reader looks for.
 SourceLocation key_location(const std::string& path, const std::string& source, const std::string& key) {
@@ -72,7 +59,7 @@ SourceLocation key_location(const std::string& path, const std::string& source, 
   for (std::size_t at = source.find(quoted); at != std::string::npos; at = source.find(quoted, at + 1)) {
     const std::size_t after = source.find_first_not_of(" \t\r\n", at + quoted.size());
     if (after != std::string::npos && source[after] == ':')
-      return location_of(path, source, at);
+      return detail::position_in(source, at, path);
   }
   return {path, 1, 1};
 }
@@ -221,17 +208,6 @@ bool is_vector(const std::string& name) {
   return name == key::modal_frequencies || name == key::reference_point;
 }
 
-json matrix_json(const Eigen::MatrixXd& matrix) {
-  json rows = json::array();
-  for (Eigen::Index i = 0; i < matrix.rows(); ++i) {
-    json row = json::array();
-    for (Eigen::Index j = 0; j < matrix.cols(); ++j)
-      row.push_back(matrix(i, j));
-    rows.push_back(std::move(row));
-  }
-  return rows;
-}
-
 json document_of(const StateSpaceFile& file) {
   json document = json::object();
   for (const auto& [name, value] : entries(file)) {
@@ -250,7 +226,7 @@ json document_of(const StateSpaceFile& file) {
       else if (is_vector(name))
         document[name] = std::vector<double>(matrix.data(), matrix.data() + matrix.size());
       else
-        document[name] = matrix_json(matrix);
+        document[name] = detail::json_rows(matrix);
     }
   }
   return document;
@@ -480,18 +456,6 @@ StateSpaceFile read_source(const std::string& path, const Source& source) {
   return file;
 }
 
-// Regular files up to 64 MiB: a device (/dev/zero) or a huge file would read without end, a FIFO
-// would block.
-std::string read_text(const std::string& path) {
-  try {
-    return detail::read_input_file(path, 64u << 20, "the file");
-  } catch (const IoError&) {
-    throw;
-  } catch (const InputError& error) {
-    throw InputFileError({path, 1, 1}, error.problem(), error.fix());
-  }
-}
-
 // A JSON value as a Value of the schema: numbers and lists of rows as matrices (a list of numbers
 // as a column), strings, lists of strings; booleans as 0/1. Anything else: nullopt (skipped).
 std::optional<Value> value_of(const json& value) {
@@ -532,13 +496,14 @@ std::optional<Value> value_of(const json& value) {
 }
 
 StateSpaceFile read_json(const std::string& path) {
-  const std::string text = read_text(path);
+  // Regular files up to 64 MiB: a device (/dev/zero) or a huge file would read without end.
+  const std::string text = detail::read_input_text(path, 64u << 20, "the file");
   json document;
   PositionedDomParser parser(document);
   if (!json::sax_parse(text, &parser)) {
     const std::string message = parser.error_message.empty() ? "the parser stopped" : parser.error_message;
     throw InputFileError(
-        location_of(path, text, parser.error_position ? parser.error_position - 1 : 0),
+        detail::position_in(text, parser.error_position ? parser.error_position - 1 : 0, path),
         "JSON error: " + message,
         "give a file written by 'cmfm statespace -o model.json' (numbers within the range of a "
         "double, text in UTF-8)");

@@ -27,21 +27,11 @@ using control::TransferFunction;
 using detail::Located;
 
 constexpr int kFormatVersion = 1;
+// Regular files up to 64 MiB: a device (/dev/zero) or a huge file would read without end.
+constexpr std::size_t kMaxInputBytes = 64u << 20;
 constexpr double kStandardGravity = 9.80665;   // [m/s^2], for PSDs given in g^2/Hz
 constexpr double kMaxGridPoints = 1e5;         // the base frequency grid (before refinement)
 constexpr std::size_t kMaxStrategyName = 100;  // characters
-
-// Regular files up to 64 MiB: a device (/dev/zero) or a huge file would read without end, a FIFO
-// would block.
-std::string read_text(const std::string& path) {
-  try {
-    return detail::read_input_file(path, 64u << 20, "the file");
-  } catch (const IoError&) {
-    throw;
-  } catch (const InputError& error) {
-    throw InputFileError({path, 1, 1}, error.problem(), error.fix());
-  }
-}
 
 struct PlantEntry {
   NamedSystem system;
@@ -53,7 +43,9 @@ class EvaluationLoader : private detail::YamlReader {
   explicit EvaluationLoader(std::map<std::string, std::string> overrides)
       : detail::YamlReader(parameters_, "docs/control-format.md"), overrides_(std::move(overrides)) {}
 
-  EvaluationFile load(const std::string& path) { return parse(read_text(path), path); }
+  EvaluationFile load(const std::string& path) {
+    return parse(detail::read_input_text(path, kMaxInputBytes, "the file"), path);
+  }
 
   // `path` names the text in messages; relative paths in it are relative to its folder.
   EvaluationFile parse(const std::string& source, const std::string& path) {

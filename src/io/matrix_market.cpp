@@ -9,6 +9,7 @@
 #include <sstream>
 #include <system_error>
 
+#include "../json_rows.hpp"
 #include "atomic_write.hpp"
 #include "cmfm/error.hpp"
 
@@ -54,21 +55,6 @@ void write_reduced_model_files(const ReducedModel& reduced, const std::string& d
   write_matrix_market(Eigen::MatrixXd(reduced.casing_coriolis), (dir / "F_dis_C1.mtx").string());
 }
 
-namespace {
-
-nlohmann::json rows_of(const Eigen::MatrixXd& matrix) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < matrix.rows(); ++i) {
-    nlohmann::json row = nlohmann::json::array();
-    for (Eigen::Index j = 0; j < matrix.cols(); ++j)
-      row.push_back(matrix(i, j));
-    rows.push_back(std::move(row));
-  }
-  return rows;
-}
-
-}  // namespace
-
 void export_reduced_model(const ReducedBasis& reduced, const Vector3& casing_reference,
                           const std::string& directory) {
   nlohmann::json frequencies = nlohmann::json::array();
@@ -89,13 +75,13 @@ void export_reduced_model(const ReducedBasis& reduced, const Vector3& casing_ref
       {"correction_vectors", reduced.correction_vectors},
       {"undamped_frequencies_hz", frequencies},
       {"casing_reference_point_m", {casing_reference.x(), casing_reference.y(), casing_reference.z()}},
-      {"K_red", rows_of(model.stiffness)},
-      {"D_red", rows_of(model.damping)},
-      {"C_red", rows_of(model.coriolis)},
-      {"N2_red", rows_of(model.flow_stiffness)},
-      {"Np_red", rows_of(model.pressure_stiffness)},
-      {"F_dis", rows_of(model.casing_inertia)},
-      {"F_dis_C1", rows_of(model.casing_coriolis)}};
+      {"K_red", detail::json_rows(model.stiffness)},
+      {"D_red", detail::json_rows(model.damping)},
+      {"C_red", detail::json_rows(model.coriolis)},
+      {"N2_red", detail::json_rows(model.flow_stiffness)},
+      {"Np_red", detail::json_rows(model.pressure_stiffness)},
+      {"F_dis", detail::json_rows(model.casing_inertia)},
+      {"F_dis_C1", detail::json_rows(model.casing_coriolis)}};
   // The matrices and reduced.json are one set: swapped in together or not at all. Text that is
   // not valid UTF-8 cannot occur here (no user strings), but replace keeps dump() from throwing.
   write_directory_atomically(directory, [&](const std::string& temporary) {

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "../input_file.hpp"
 #include "../suggestion.hpp"
 #include "cmfm/error.hpp"
 
@@ -26,20 +27,6 @@ struct Located {
   YAML::Node node;
   std::string file;
 };
-
-// Line and column (1-based) of byte offset `at` in text (lines end with '\n').
-inline SourceLocation position_in(const std::string& text, std::size_t at, const std::string& file) {
-  int line = 1, column = 1;
-  for (std::size_t k = 0; k < at && k < text.size(); ++k) {
-    if (text[k] == '\n') {
-      ++line;
-      column = 1;
-    } else {
-      ++column;
-    }
-  }
-  return {file, line, column};
-}
 
 // The text with every line break as '\n': CR LF (Windows) and a lone CR (classic Mac OS) both
 // end a line in YAML (YAML 1.2 §5.4), but yaml-cpp 0.7 reads a lone CR as part of the line, so
