@@ -126,8 +126,11 @@ add_library(cmfm
   src/modal/stability.cpp
   src/modal/state_space.cpp
   src/modal/percussion.cpp
+  src/modal/mode_shape.cpp
+  src/modal/mode_identification.cpp
   src/io/matrix_market.cpp
   src/io/model_file.cpp
+  src/io/vtu_file.cpp
 )
 add_library(cmfm::cmfm ALIAS cmfm)
 target_include_directories(cmfm PUBLIC

@@ -1,7 +1,7 @@
 find_package(CLI11 2.1 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 add_executable(cmfm_app cmfm.cpp cli_support.cpp coriolis_commands.cpp state_space_commands.cpp
-  stability_output.cpp)
+  shape_commands.cpp stability_output.cpp)
 set_target_properties(cmfm_app PROPERTIES OUTPUT_NAME cmfm)
 target_link_libraries(cmfm_app PRIVATE cmfm::cmfm CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(cmfm_app PRIVATE ${cmfm_warnings})

@@ -8,6 +8,7 @@
 //   cmfm statespace MODEL --inputs ... --outputs ... [--modes N] [--damping Q=1000] -o FILE.mat|.json
 //   cmfm frf MODEL --in NAME --out NAME --f A:B:N [--method reduced|full|both] [--csv FILE]
 //   cmfm percussion MODEL [--mode K] [--axis x] [--direction z]
+//   cmfm shapes MODEL [--modes 1,2,drive,near:HZ] [--flow PHI] --vtu DIR
 //
 // Exit status: 0 success, 2 bad input (with file:line:column, or naming the option), 1 numerical
 // failure (with --strict, also an unstable operating point; or an exception that is not cmfm's,
@@ -32,6 +33,7 @@
 #include "cmfm/cmfm.hpp"
 #include "coriolis_commands.hpp"
 #include "output.hpp"
+#include "shape_commands.hpp"
 #include "stability_output.hpp"
 #include "state_space_commands.hpp"
 
@@ -64,6 +66,28 @@ CLI::Option* whole_number(CLI::Option* option) {
                                  "give for example " + name + " 6");
         if (errno == ERANGE || value > INT_MAX || value < INT_MIN)
           throw cmfm::InputError(name + " " + text, "is far too large", "give for example " + name + " 6");
+        return std::string();
+      },
+      ""));
+  return option;
+}
+
+/// A --mode value: a whole number (as whole_number), drive, or near:HZ (checked when the modes are
+/// known, cmfm::choose_mode).
+CLI::Option* mode_value(CLI::Option* option) {
+  const std::string name = option->get_name();
+  option->check(CLI::Validator(
+      [name](std::string& text) {
+        if (text == "drive" || text.rfind("near:", 0) == 0)
+          return std::string();
+        errno = 0;
+        char* end = nullptr;
+        const long long value = std::strtoll(text.c_str(), &end, 10);
+        const std::string fix = "give an index (" + name + " 3, 1 for the lowest mode), drive or near:HZ";
+        if (text.empty() || *end != '\0')
+          throw cmfm::InputError(name + " " + text, "is not a whole number, drive or near:HZ", fix);
+        if (errno == ERANGE || value > INT_MAX || value < INT_MIN)
+          throw cmfm::InputError(name + " " + text, "is far too large", fix);
         return std::string();
       },
       ""));
@@ -216,6 +240,7 @@ int run_modes(const Common& common, int count, std::optional<double> flow) {
   const Eigen::Matrix<double, Eigen::Dynamic, 6> effective_masses =
       cmfm::effective_modal_masses(system, modes);
   const cmfm::Matrix6 rigid = cmfm::rigid_body_mass(system);
+  const cmfm::ModeIdentification identification = cli::identify(file, system, modes);
   // The undamped modes leave out the Coriolis coupling: stability needs the quadratic problem,
   // here projected on the modes just found.
   const cli::StabilityReport stability = cmfm::assess_operating_point(
@@ -225,6 +250,13 @@ int run_modes(const Common& common, int count, std::optional<double> flow) {
   cli::require_stability(common, stability);
   json list = json::array();
   for (int i = 0; i < modes.count(); ++i) {
+    const cmfm::ModeIdentity& identity = identification.modes[static_cast<std::size_t>(i)];
+    json participation = json::object(), observation = json::object();
+    for (std::size_t k = 0; k < identification.input_names.size(); ++k)
+      participation[identification.input_names[k]] =
+          identity.input_participation(static_cast<Eigen::Index>(k));
+    for (std::size_t k = 0; k < identification.output_names.size(); ++k)
+      observation[identification.output_names[k]] = identity.output_observation(static_cast<Eigen::Index>(k));
     json effective;
     int dominant = 0;
     double best = -1;
@@ -243,8 +275,16 @@ int run_modes(const Common& common, int count, std::optional<double> flow) {
                     {"diverged", modes.eigenvalues[i] < 0},
                     {"effective_mass", effective},
                     {"dominant_direction", best > 1e-12 ? kAxes[dominant] : "none"},
-                    {"dominant_share", best}});
+                    {"dominant_share", best},
+                    {"label", identity.label},
+                    {"input_participation", participation},
+                    {"output_observation", observation}});
+    if (identity.out_of_plane)
+      list.back()["out_of_plane_share"] = *identity.out_of_plane;
   }
+  json symmetry = json::array();
+  for (const cmfm::MirrorPlane& mirror : identification.symmetry.mirrors)
+    symmetry.push_back({{"mirror", mirror.describe()}, {"contains_all_nodes", mirror.contains_all_nodes}});
   progress.stage("done");
   if (common.json) {
     std::cout << cli::json_text(json{{"model", common.model_path},
@@ -252,6 +292,8 @@ int run_modes(const Common& common, int count, std::optional<double> flow) {
                                      {"pressure_pa", options.pressure},
                                      {"stable", stability.stability.stable},
                                      {"stability", cli::stability_json(stability)},
+                                     {"drive", identification.drive},
+                                     {"symmetry", symmetry},
                                      {"modes", list}})
               << "\n";
     return 0;
@@ -267,7 +309,23 @@ int run_modes(const Common& common, int count, std::optional<double> flow) {
     for (const char* axis : kAxes)
       std::printf(" %10.3e", mode["effective_mass"][axis].get<double>());
     // A negative f is -sqrt(-omega^2): the mode's stiffness has gone through zero.
-    std::printf("%s\n", mode["diverged"].get<bool>() ? "  diverged (omega^2 < 0)" : "");
+    std::printf("%s%s%s\n", mode["diverged"].get<bool>() ? "  diverged (omega^2 < 0)" : "",
+                mode["label"].get<std::string>().empty() ? "" : "  ",
+                mode["label"].get<std::string>().c_str());
+  }
+  // What each input excites and each output sees, as a share of the mode it does most.
+  if (!identification.input_names.empty() || !identification.output_names.empty()) {
+    std::printf("%5s  %s\n", "mode",
+                "participation |phi^T b| of the inputs, observation |c phi| of the outputs");
+    for (const auto& mode : list) {
+      std::printf("%5d ", mode["index"].get<int>());
+      for (const auto& [name, share] : mode["input_participation"].items())
+        std::printf(" %s %.2f", name.c_str(), share.get<double>());
+      std::printf("  |");
+      for (const auto& [name, share] : mode["output_observation"].items())
+        std::printf(" %s %.2f", name.c_str(), share.get<double>());
+      std::printf("\n");
+    }
   }
   cli::print_stability(stability);
   return 0;
@@ -352,8 +410,8 @@ int run_program(int argc, char** argv) {
       "coriolis", "Coriolis modes: the quadratic eigenproblem and the sensor phase difference");
   add_common(coriolis);
   cli::CoriolisArgs coriolis_args;
-  whole_number(
-      coriolis->add_option("--mode", coriolis_args.mode, "the actuation mode (1-based, by frequency)"))
+  mode_value(coriolis->add_option("--mode", coriolis_args.mode,
+                                  "the actuation mode: 1-based index by frequency, drive, or near:HZ"))
       ->required();
   coriolis->add_option("--sensors", coriolis_args.sensors, "two sensors or outputs, e.g. s1,s2")->required();
   finite_number(coriolis->add_option("--flow", coriolis_args.flow,
@@ -378,8 +436,8 @@ int run_program(int argc, char** argv) {
                         std::to_string(cli::kMaxDensitySteps) + ")");
   sweep->add_option("--fluid", sweep_args.fluid, "the fluid whose density is swept (default: all)");
   whole_number(sweep->add_option("--count", sweep_args.count, "modes followed (default 6)"));
-  whole_number(sweep->add_option("--mode", sweep_args.mode,
-                                 "with --sensors: follow this mode's phase difference and time lag"));
+  mode_value(sweep->add_option("--mode", sweep_args.mode,
+                               "with --sensors: follow this mode's phase difference and time lag"));
   sweep->add_option("--sensors", sweep_args.sensors, "two sensors or outputs, e.g. s1,s2");
   non_empty(
       sweep->add_option("--csv", sweep_args.csv,
@@ -435,11 +493,32 @@ int run_program(int argc, char** argv) {
   add_common(percussion);
   cli::PercussionArgs percussion_args;
   add_reduction(percussion, percussion_args.reduction);
-  whole_number(percussion->add_option("--mode", percussion_args.mode,
-                                      "the mode (1-based; default 1, the first Coriolis mode)"));
+  mode_value(percussion->add_option("--mode", percussion_args.mode,
+                                    "the mode (1-based; default 1, the first Coriolis mode)"));
   percussion->add_option("--axis", percussion_args.axis, "the casing rotation axis: x, y or z");
   percussion->add_option("--direction", percussion_args.direction,
                          "the direction the reference point moves: x, y, z or dx,dy,dz");
+
+  CLI::App* shapes = app.add_subcommand("shapes", "mode shapes as ParaView files (.vtu per mode, modes.pvd)");
+  add_common(shapes);
+  cli::ShapesArgs shapes_args;
+  shapes->add_option("--modes", shapes_args.modes,
+                     "modes to draw: indices, drive, near:HZ, comma-separated (default: the first six)");
+  finite_number(shapes->add_option("--flow", shapes_args.flow,
+                                   "mass flow [kg/s] (default: the model's operating point); at a flow the "
+                                   "Coriolis modes are drawn"),
+                "give a mass flow in kg/s");
+  non_empty(
+      shapes->add_option("--vtu", shapes_args.vtu, "directory of the ParaView files, replaced as one set"))
+      ->required();
+  finite_number(shapes->add_option("--phase", shapes_args.phase_degrees,
+                                   "phase [deg] of a Coriolis mode written as its displacement (default 0)"),
+                "give a phase in degrees");
+  whole_number(shapes->add_option("--ring-points", shapes_args.ring_points,
+                                  "points around each tube surface ring (3 to 256, default 16)"));
+  shapes->add_flag("--centre-lines", shapes_args.centre_lines,
+                   "draw the centre lines only (no tube surfaces)");
+  add_basis(shapes, shapes_args.basis);
 
   app.failure_message(failure_message);
   // An unknown command would otherwise be taken for an extra argument ("A subcommand is required").
@@ -473,6 +552,7 @@ int run_program(int argc, char** argv) {
                        : *statespace ? cli::run_statespace(common, statespace_args)
                        : *frf        ? cli::run_frf(common, frf_args)
                        : *percussion ? cli::run_percussion(common, percussion_args)
+                       : *shapes     ? cli::run_shapes(common, shapes_args)
                                      : run_export(common, directory, format);
     cli::finish_standard_output();
     return status;

@@ -223,7 +223,10 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
   if (args.method != "projection" && args.method != "sparse" && args.method != "both") {
     throw cmfm::InputError("--method " + args.method, "is not a method", "use projection, sparse or both");
   }
-  check_at_least("--mode", args.mode, 1, "count modes from 1");
+  // An index is checked before the model is loaded; drive and near:HZ once its modes are known.
+  int mode = is_signed_index(args.mode) ? std::stoi(args.mode) : 0;
+  if (is_signed_index(args.mode))
+    check_at_least("--mode", mode, 1, "count modes from 1");
   check_at_least("--count", args.count.value_or(1), 1, "count modes from 1");
   if (!args.reduced_directory.empty())
     cmfm::check_output_directory(args.reduced_directory, "--reduced " + args.reduced_directory);
@@ -239,14 +242,24 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
   if (!std::isfinite(flow))
     throw cmfm::InputError("--flow", "is not finite", "give a mass flow in kg/s");
   const int largest = largest_mode_count(system);
-  check_at_most("--mode", args.mode, largest, mode_bound_reason(system));
+  check_at_most("--mode", mode, largest, mode_bound_reason(system));
   check_at_most("--count", args.count.value_or(0), largest, mode_bound_reason(system));
-  const int count = std::max(args.count.value_or(std::min(kDefaultCount, largest)), args.mode);
-  const int index = args.mode - 1;
+  const ResolvedMode resolved =
+      resolve_mode(common, file, system, args.mode, "--mode", {sensors.names[0], sensors.names[1]}, progress);
+  mode = resolved.mode;
+  const int count = std::max(args.count.value_or(std::min(kDefaultCount, largest)), mode);
+  const int index = mode - 1;
 
-  json out{{"model", common.model_path}, {"mass_flow_kg_s", flow},
-           {"pressure_pa", pressure},    {"method", args.method},
-           {"mode", args.mode},          {"sensors", {sensors.names[0], sensors.names[1]}}};
+  json out{{"model", common.model_path},
+           {"mass_flow_kg_s", flow},
+           {"pressure_pa", pressure},
+           {"method", args.method},
+           {"mode", mode},
+           {"sensors", {sensors.names[0], sensors.names[1]}}};
+  out["mode_choice"] = {{"how", resolved.choice.how},
+                        {"label", resolved.label},
+                        {"undamped_frequency_hz", resolved.frequency_hz},
+                        {"doubts", resolved.choice.doubts}};
   std::optional<PhaseResult> projected, sparse;
   std::vector<cmfm::CoriolisMode> projected_modes, sparse_modes;
   double projection_seconds = 0, sparse_seconds = 0;
@@ -270,7 +283,7 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
     if (args.method != "sparse") {
       auto pick = [&](const std::vector<cmfm::CoriolisMode>& modes) {
         if (index >= static_cast<int>(modes.size())) {
-          throw TooFewModes("--mode " + std::to_string(args.mode),
+          throw TooFewModes("--mode " + args.mode,
                             "only " + std::to_string(modes.size()) + " modes were found",
                             "ask for a lower mode or a larger basis (--basis)");
         }
@@ -280,7 +293,7 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
           [&](double phi) {
             return cmfm::coriolis_modes(reduced->model, {phi, pressure}, options);
           },
-          pick, flow, sensors, system.mass.free, *stability, args.mode);
+          pick, flow, sensors, system.mass.free, *stability, mode);
       projected_modes = projected->modes;
     }
     projection_seconds = seconds_since(start);
@@ -324,7 +337,7 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
         [&](double phi) {
           return cmfm::coriolis_modes_sparse(system, {phi, pressure}, options, progress.callback());
         },
-        pick, flow, sensors, system.mass.free, *stability, args.mode);
+        pick, flow, sensors, system.mass.free, *stability, mode);
     sparse_modes = sparse->modes;
     sparse_seconds = seconds_since(start);
   }
@@ -334,7 +347,7 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
 
   // A degenerate mode seen in two independent combinations (both solves see the same model).
   const std::string warning =
-      degenerate_warning((projected ? *projected : *sparse).observed, sensors, args.mode, common.strict);
+      degenerate_warning((projected ? *projected : *sparse).observed, sensors, mode, common.strict);
   if (!warning.empty()) {
     std::fprintf(stderr, "%s: warning: %s\n", common.model_path.c_str(), warning.c_str());
     out["warnings"] = json::array({warning});
@@ -376,6 +389,8 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
   if (reduced)
     std::printf("projection on %s (%.3f s)\n", basis_text(*reduced).c_str(), projection_seconds);
   print_stability(*stability);
+  std::printf("mode %d: %s, %.6g Hz undamped%s%s\n", mode, resolved.choice.how.c_str(), resolved.frequency_hz,
+              resolved.label.empty() ? "" : ", ", resolved.label.c_str());
   const std::vector<cmfm::CoriolisMode>& listed = projected ? projected_modes : sparse_modes;
   std::printf("%5s %16s %14s %12s %10s\n", "mode", "f [Hz]", "growth [1/s]", "zeta", "residual");
   for (std::size_t i = 0; i < listed.size(); ++i) {
@@ -383,12 +398,12 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
                 listed[i].growth_rate(), listed[i].damping_ratio(), listed[i].residual);
   }
   if (projected)
-    print_phase(("mode " + std::to_string(args.mode) + ", projection:").c_str(), *projected, sensors);
+    print_phase(("mode " + std::to_string(mode) + ", projection:").c_str(), *projected, sensors);
   if (sparse) {
-    print_phase(("mode " + std::to_string(args.mode) + ", full sparse solve (" +
-                 std::to_string(sparse_seconds) + " s):")
-                    .c_str(),
-                *sparse, sensors);
+    print_phase(
+        ("mode " + std::to_string(mode) + ", full sparse solve (" + std::to_string(sparse_seconds) + " s):")
+            .c_str(),
+        *sparse, sensors);
     if (projected) {
       std::printf("  projection vs sparse: frequency %.2e, time lag %.2e (relative)\n",
                   out["sparse"]["frequency_relative_difference"].get<double>(),
@@ -416,7 +431,7 @@ int run_sweep(const Common& common, const SweepArgs& args) {
                            "write --flow 0:0.01:21 or --density 1.2:998:5");
   }
   check_at_least("--count", args.count.value_or(1), 1, "count modes from 1");
-  if ((args.mode > 0) != !args.sensors.empty()) {
+  if (args.mode.empty() != args.sensors.empty()) {
     throw cmfm::InputError("--mode / --sensors", "go together",
                            "give both to follow a phase difference through the sweep");
   }
@@ -433,18 +448,27 @@ int run_sweep(const Common& common, const SweepArgs& args) {
   auto [file, system] = load_and_assemble(common, progress);
   const int largest = largest_mode_count(system);
   check_at_most("--count", args.count.value_or(0), largest, mode_bound_reason(system));
-  check_at_most("--mode", args.mode, largest, mode_bound_reason(system));
   const double pressure = file.operating_point.pressure;
   std::optional<SensorRows> sensors;
-  if (!args.sensors.empty())
+  std::optional<ResolvedMode> resolved;
+  if (!args.sensors.empty()) {
     sensors = sensor_rows(file, system, args.sensors);
+    if (is_signed_index(args.mode)) {
+      check_at_least("--mode", std::stoi(args.mode), 1, "count modes from 1");
+      check_at_most("--mode", std::stoi(args.mode), largest, mode_bound_reason(system));
+    }
+    // Chosen once, on the model at the sweep's start (before a density sweep changes it).
+    resolved = resolve_mode(common, file, system, args.mode, "--mode", {sensors->names[0], sensors->names[1]},
+                            progress);
+  }
+  const int mode = resolved ? resolved->mode : 0;
   cmfm::SweepOptions options;
-  options.modes.count = std::max(args.count.value_or(std::min(kDefaultCount, largest)), args.mode);
+  options.modes.count = std::max(args.count.value_or(std::min(kDefaultCount, largest)), mode);
   options.modes.modal_damping_ratio = modal_damping_ratio(file, args.basis);
 
   // The followed mode's phase difference, in modal coordinates: a sensor reads g V z, and
   // V^T M V = I makes the identity the mass of z.
-  const int followed = args.mode - 1;
+  const int followed = mode - 1;
   std::string degenerate_sweep_warning;  // the first step's degenerate-mode warning, if any
   auto modal_phase = [&](const std::vector<cmfm::CoriolisMode>& modes, const cmfm::ReducedModel& reduced,
                          double flow) -> std::optional<cmfm::PhaseDifference> {
@@ -468,7 +492,7 @@ int run_sweep(const Common& common, const SweepArgs& args) {
     // As coriolis: a degenerate pair seen in two combinations has no phase of its own; warned once
     // for the sweep (the first step that shows it), refused under --strict.
     if (degenerate_sweep_warning.empty())
-      degenerate_sweep_warning = degenerate_warning(*observed, *sensors, args.mode, common.strict);
+      degenerate_sweep_warning = degenerate_warning(*observed, *sensors, mode, common.strict);
     return phase;
   };
 
@@ -541,9 +565,9 @@ int run_sweep(const Common& common, const SweepArgs& args) {
           << csv_number(mode.damping_ratio()) << ',' << csv_number(step.mac[j]) << ','
           << (step.stable ? 1 : 0);
       if (sensors) {
-        const bool followed = static_cast<int>(j) == args.mode - 1 && phases[i];
-        csv << ',' << (followed ? csv_number(phases[i]->exact) : "") << ','
-            << (followed ? csv_number(phases[i]->time_lag) : "");
+        const bool is_followed = static_cast<int>(j) == followed && phases[i];
+        csv << ',' << (is_followed ? csv_number(phases[i]->exact) : "") << ','
+            << (is_followed ? csv_number(phases[i]->time_lag) : "");
       }
       csv << '\n';
     }

@@ -6,11 +6,12 @@
 #include <string>
 
 #include "cli_support.hpp"
+#include "shape_commands.hpp"
 
 namespace cli {
 
 struct CoriolisArgs {
-  int mode = 1;                       ///< 1-based index of the actuation mode
+  std::string mode = "1";             ///< the actuation mode: a 1-based index, drive or near:HZ
   std::string sensors;                ///< "s1,s2": two outputs of the model
   std::optional<double> flow;         ///< default: the operating point
   std::optional<int> count;           ///< complex modes listed (default 6, or fewer if the model has fewer)
@@ -24,7 +25,7 @@ struct SweepArgs {
   std::string density_range;  ///< "A:B:N" [kg/m^3]
   std::string fluid;          ///< the fluid whose density is swept (default: every fluid)
   std::optional<int> count;   ///< modes followed (default 6, or fewer if the model has fewer)
-  int mode = 0;               ///< with sensors: also the phase difference of this mode per step
+  std::string mode;  ///< with sensors: also the phase difference of this mode (index, drive, near:HZ)
   std::string sensors;
   std::string csv;  ///< write the steps as CSV (one row per mode per step)
   BasisArgs basis;

@@ -1,5 +1,7 @@
 #include "state_space_commands.hpp"
 
+#include "shape_commands.hpp"
+
 #include "stability_output.hpp"
 
 #include <nlohmann/json.hpp>
@@ -344,22 +346,42 @@ int run_percussion(const Common& common, const PercussionArgs& args) {
   }
   Progress progress;
   Setup s = setup(common, args.reduction, progress);
-  const int mode = args.mode - 1;
-  if (mode < 0 || mode >= s.reduced.modes.count()) {
-    throw cmfm::InputError("--mode " + std::to_string(args.mode), "is not one of the computed modes",
+  const cmfm::ModeIdentification identification = identify(s.file, s.system, s.reduced.modes);
+  if (is_mode_index(args.mode) && (args.mode.size() > 9 || std::stoi(args.mode) > s.reduced.modes.count()))
+    throw cmfm::InputError("--mode " + args.mode, "is not one of the computed modes",
                            "give a mode from 1 to --modes");
-  }
+  const cmfm::ModeChoice choice =
+      choose_reported(common, args.mode, "--mode", identification, s.reduced.modes);
+  const int mode = choice.index;
+  const std::string& label = identification.modes[static_cast<std::size_t>(mode)].label;
   const StabilityReport stability = cmfm::assess_operating_point(
       s.system, s.reduced.model, {s.options.mass_flow, s.options.pressure},
       s.options.modal_damping_ratio.value_or(0.0),
       "projected quadratic problem on " + basis_description(s) +
           (s.options.modal_damping_ratio ? " added to the assembled damping" : ""));
   require_stability(common, stability);
+  // A mode that a casing rotation about this axis does not excite at all (a balanced mode of a
+  // symmetric meter): both its rotation and its translation coupling (F_dis) are round-off, and
+  // the percussion point would be a quotient of two round-off numbers.
+  const auto& coupling = s.reduced.model.casing_inertia;
+  const Eigen::Vector3d lever = direction.cross(Eigen::Vector3d::Unit(axis));
+  const double rotation = std::abs(coupling(mode, 3 + axis));
+  const double translation = std::abs(coupling.row(mode).head<3>().dot(lever.transpose()));
+  if (rotation <= 1e-9 * coupling.rightCols<3>().cwiseAbs().maxCoeff() &&
+      translation <= 1e-9 * coupling.leftCols<3>().cwiseAbs().maxCoeff())
+    throw cmfm::InputError(
+        "--mode " + args.mode,
+        "mode " + std::to_string(mode + 1) + " (" + (label.empty() ? "-" : label) +
+            ") is not excited by casing rotations about " + args.axis +
+            " at all (its coupling to them is round-off): it has no percussion point",
+        "choose a mode that such a rotation excites (cmfm modes lists the effective masses), "
+        "or another --axis");
   const double height = cmfm::percussion_height(s.reduced.model, mode, axis, direction);
   const Eigen::Vector3d point = s.file.model.casing_reference() + height * direction;
   progress.stage("done");
   const json out{{"model", common.model_path},
-                 {"mode", args.mode},
+                 {"mode", mode + 1},
+                 {"mode_choice", choice_json(choice, identification, s.reduced.modes)},
                  {"frequency_hz", s.reduced.modes.frequency_hz(mode)},
                  {"rotation_axis", args.axis},
                  {"direction", {direction.x(), direction.y(), direction.z()}},
@@ -374,10 +396,11 @@ int run_percussion(const Common& common, const PercussionArgs& args) {
     return 0;
   }
   std::printf(
-      "%s: mode %d (%.6f Hz): a casing rotation about %s excites it not at all when taken about\n"
+      "%s: mode %d (%.6f Hz, %s; %s): a casing rotation about %s excites it not at all when taken about\n"
       "  the point %.6g m along (%.3g, %.3g, %.3g) from the casing reference: (%.6g, %.6g, %.6g) m\n",
-      common.model_path.c_str(), args.mode, s.reduced.modes.frequency_hz(mode), args.axis.c_str(), height,
-      direction.x(), direction.y(), direction.z(), point.x(), point.y(), point.z());
+      common.model_path.c_str(), mode + 1, s.reduced.modes.frequency_hz(mode), choice.how.c_str(),
+      label.empty() ? "-" : label.c_str(), args.axis.c_str(), height, direction.x(), direction.y(),
+      direction.z(), point.x(), point.y(), point.z());
   print_stability(stability);
   return 0;
 }

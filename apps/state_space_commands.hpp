@@ -40,7 +40,7 @@ struct FrfArgs {
 
 struct PercussionArgs {
   ReductionArgs reduction;
-  int mode = 1;
+  std::string mode = "1";  ///< a 1-based index, drive or near:HZ
   std::string axis = "x";
   std::string direction = "z";
 };

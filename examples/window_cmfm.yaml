@@ -6,6 +6,8 @@
 #   cmfm modes examples/window_cmfm.yaml --json            # effective modal masses per casing direction
 #   cmfm modes examples/window_cmfm.yaml --set W=0.10 --set H=0.08     # sweep the design
 #   cmfm export examples/window_cmfm.yaml --matrices out/
+#   cmfm shapes examples/window_cmfm.yaml --vtu shapes/          # ParaView: open shapes/modes.pvd
+#   cmfm coriolis examples/window_cmfm.yaml --mode drive --sensors s1,s2 --flow 1e-3
 #
 # Axes as in the thesis (Fig. 2.2): the window lies in the x-z plane, z up; the sensors measure y
 # (out of the plane). The tube leaves the casing at the left foot (-W/2, 0, 0), rises to the top,
@@ -123,6 +125,9 @@ inputs:
 outputs:
   y_act: {s1: 0.5, s2: -0.5}                        # thesis Eq. 2.15
   y_cor: {s1: 0.5, s2: 0.5}                         # thesis Eq. 2.16
+
+# The meter is driven in its twist mode by M_act: `--mode drive` picks the mode M_act excites most.
+drive: M_act
 
 damping:
   modal: {Q: Q}

@@ -28,7 +28,8 @@ if [ "${#missing[@]}" -gt 0 ]; then
 fi
 
 # numpy/scipy/python-control are independent oracles in tests and the comparison in benchmarks;
-# pytest and PyYAML run the command-line tests; matplotlib draws `cmfm-control --plot`. Debian's
+# pytest and PyYAML run the command-line tests; matplotlib draws `cmfm-control --plot`; meshio
+# reads the mode shapes back in the tests (an independent VTU reader). Debian's
 # python3 is externally managed (PEP 668), so they go into the project's own virtual environment
 # .venv/ (git-ignored), made from Debian's interpreter. The build finds it there (CMakeLists.txt), so
 # the tests, the plots and the benchmarks use it without anyone activating it.
@@ -40,5 +41,5 @@ if ! "$venv/bin/python" -c "import sys" 2>/dev/null; then
   rm -rf "$venv"
   "$system_python" -m venv "$venv"
 fi
-"$venv/bin/python" -c "import numpy, scipy, pytest, yaml, control, matplotlib" 2>/dev/null ||
-  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check numpy scipy pytest pyyaml control matplotlib
+"$venv/bin/python" -c "import numpy, scipy, pytest, yaml, control, matplotlib, meshio" 2>/dev/null ||
+  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check numpy scipy pytest pyyaml control matplotlib meshio

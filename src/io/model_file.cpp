@@ -97,6 +97,7 @@ class Loader : private detail::YamlReader {
   void build_casing();
   void build_transducers();
   void build_damping_and_operating_point();
+  void build_drive();
   std::size_t node_at(const Located& value, const std::string& what);
   // The optional 'theory' and 'rotary_inertia' keys of an element or a tube.
   void read_beam_theory(const Located& value, const std::string& what, BeamTheory& theory,
@@ -138,9 +139,10 @@ class Loader : private detail::YamlReader {
 };
 
 const std::vector<std::string> kTopLevelKeys = {
-    "cmfm_model", "include",   "parameters", "materials", "sections",     "fluids",   "operating_point",
-    "casing",     "nodes",     "elements",   "tubes",     "rigid_bodies", "bushings", "rigid_links",
-    "supports",   "actuators", "sensors",    "inputs",    "outputs",      "damping",  "fluid_forces"};
+    "cmfm_model",      "include",     "parameters",   "materials", "sections", "fluids",
+    "operating_point", "casing",      "nodes",        "elements",  "tubes",    "rigid_bodies",
+    "bushings",        "rigid_links", "supports",     "actuators", "sensors",  "inputs",
+    "outputs",         "damping",     "fluid_forces", "drive"};
 
 using detail::position_in;
 
@@ -1262,6 +1264,32 @@ void Loader::build_damping_and_operating_point() {
   }
 }
 
+// `drive: NAME`: the input or actuator that drives the meter's actuation mode (--mode drive).
+void Loader::build_drive() {
+  std::vector<std::string> names;
+  for (const Actuator& actuator : result_.model.actuators())
+    names.push_back(actuator.name);
+  for (const Combination& input : result_.model.inputs())
+    names.push_back(input.name);
+  for (const Located& doc : documents_) {
+    if (!has(doc, "drive"))
+      continue;
+    const Located value = child(doc, "drive");
+    const std::string name = text(value, "drive");
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+      const std::string guess = suggestion(name, names);
+      fail(value, "drive '" + name + "' is not an actuator or input of the model",
+           guess.empty()
+               ? (names.empty() ? std::string("define the actuator first") : "name one of " + join(names))
+               : "did you mean '" + guess + "'?");
+    }
+    if (!result_.drive.empty())
+      fail(value, "a second drive '" + name + "' (the first is '" + result_.drive + "')",
+           "name one drive, in one of the files");
+    result_.drive = name;
+  }
+}
+
 ModelFile Loader::load(const std::string& text, const std::string& file) {
   std::vector<std::string> stack;
   bytes_read_ = text.size();
@@ -1281,6 +1309,7 @@ ModelFile Loader::load(const std::string& text, const std::string& file) {
   build_casing();
   build_transducers();
   build_damping_and_operating_point();
+  build_drive();
   if (result_.model.nodes().empty()) {
     throw InputFileError({file, 1, 1}, "the model has no nodes", "define nodes, elements or tube paths");
   }

@@ -26,6 +26,8 @@ class DofMap {
 
   /// Number of free DOFs.
   std::size_t size() const { return labels_.size(); }
+  /// Number of nodes of the model it numbers.
+  std::size_t node_count() const { return kind_.size(); }
   NodeKind kind(std::size_t node) const { return kind_[node]; }
   /// The independent node a slave follows (the node itself when independent).
   std::size_t master(std::size_t node) const { return master_[node]; }

@@ -66,7 +66,9 @@ struct ModelFile {
   Model model;
   OperatingConditions operating_point;
   ModalDamping modal_damping;
-  AssemblyOptions assembly;                         ///< fluid_forces: combined | conventional
+  AssemblyOptions assembly;  ///< fluid_forces: combined | conventional
+  /// The input or actuator that drives the actuation mode (`drive: NAME`; empty: none named).
+  std::string drive;
   std::map<std::string, double> parameters;         ///< final parameter values
   std::map<std::string, std::size_t> named_points;  ///< "tube.point" -> node index
   /// Where each node, element, section, material, fluid, actuator, sensor, input and output was
