@@ -339,10 +339,11 @@ int run_export(const Common& common, const std::string& directory, const std::st
   Progress progress;
   const auto [file, system] = load_and_assemble(common, progress);
   progress.stage("writing " + directory);
-  cmfm::export_matrix_market(system, directory);
+  cmfm::export_matrix_market(file.model, system, file.named_points, directory);
   progress.stage("done");
-  const json matrices = {"M.mtx",   "D.mtx",   "K.mtx",     "C1.mtx",    "N2.mtx",    "Np.mtx", "M12.mtx",
-                         "D12.mtx", "K12.mtx", "C1_12.mtx", "N2_12.mtx", "Np_12.mtx", "R.mtx",  "dofs.csv"};
+  const json matrices = {"M.mtx",   "D.mtx",    "K.mtx",     "C1.mtx",          "N2.mtx",    "Np.mtx",
+                         "M12.mtx", "D12.mtx",  "K12.mtx",   "C1_12.mtx",       "N2_12.mtx", "Np_12.mtx",
+                         "R.mtx",   "dofs.csv", "nodes.csv", "named_points.csv"};
   if (common.json) {
     json files = matrices;
     files.push_back(cmfm::kManifestName);

@@ -19,11 +19,12 @@ def modes(cmfm, name, *extra):
 
 
 def test_every_example_file_is_checked_here():
-    tested = {"window_cmfm.yaml", "two_dof.yaml", "straight_pipe.yaml"}
+    # dual_u_tube.yaml: tests/test_mode_shapes_cli.py (against an independent solve).
+    tested = {"window_cmfm.yaml", "two_dof.yaml", "straight_pipe.yaml", "dual_u_tube.yaml"}
     assert {p.name for p in EXAMPLES.glob("*.yaml")} == tested
 
 
-@pytest.mark.parametrize("name", ["window_cmfm.yaml", "two_dof.yaml", "straight_pipe.yaml"])
+@pytest.mark.parametrize("name", ["window_cmfm.yaml", "two_dof.yaml", "straight_pipe.yaml", "dual_u_tube.yaml"])
 def test_example_checks_cleanly_in_strict_mode(cmfm, name):
     result = subprocess.run([cmfm, "check", str(EXAMPLES / name), "--strict"], capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stderr

@@ -218,3 +218,106 @@ def test_model_file_drive_is_checked(cmfm, tmp_path):
     line = next(i for i, l in enumerate(text.splitlines(), 1) if l.startswith("drive:"))
     assert status == 2 and err.startswith(f"{path}:{line}:8: error: drive 'M_akt' is not an actuator or input"), err
     assert "did you mean 'M_act'?" in err
+
+
+DUAL = EXAMPLES / "dual_u_tube.yaml"
+
+
+def read_matrix(path):
+    import scipy.io
+    import scipy.sparse
+    return scipy.sparse.csc_matrix(scipy.io.mmread(str(path)))
+
+
+def test_dual_tube_drive_mode_and_time_lag_against_an_independent_solve(cmfm, tmp_path):
+    """examples/dual_u_tube.yaml: --mode drive is the antiphase swing, and its Coriolis time lag
+    agrees with a solve of the quadratic eigenproblem that shares nothing with cmfm's but the
+    exported matrices: SciPy's sparse LU in a Rayleigh-functional inverse iteration from the
+    undamped mode (scipy eigsh) that the drive force pair excites most, the drive and pick-off rows
+    built here from nodes.csv, named_points.csv and dofs.csv."""
+    import scipy.sparse.linalg
+    flow = 0.1
+    status, out, err = run(cmfm, "modes", DUAL, "--count", "6", "--json")
+    assert status == 0, err
+    labels = [m["label"] for m in json.loads(out)["modes"]]
+    assert labels[:2] == ["in-phase out-of-plane swing", "drive, antiphase out-of-plane swing"]
+    assert labels[5] == "Coriolis for drive, antiphase out-of-plane twist"
+    cmfm_result, err = coriolis(cmfm, DUAL, "--mode", "drive", "--sensors", "pick_in,pick_out", "--flow", flow)
+    assert cmfm_result["mode"] == 2 and err == ""
+
+    directory = tmp_path / "export"
+    status, out, err = run(cmfm, "export", DUAL, "--matrices", directory)
+    assert status == 0, err
+    M, K, C1, D, N2 = (read_matrix(directory / f"{name}.mtx") for name in ("M", "K", "C1", "D", "N2"))
+    dof = {}
+    for line in (directory / "dofs.csv").read_text().splitlines()[1:]:
+        index, node, direction = line.split(",")
+        dof[(node, direction)] = int(index)
+    points = {}
+    for line in (directory / "named_points.csv").read_text().splitlines()[1:]:
+        name, _, node = line.split(",")
+        points[name] = node
+    nodes = {line.split(",")[1]: [float(v) for v in line.split(",")[2:5]]
+             for line in (directory / "nodes.csv").read_text().splitlines()[1:]}
+    # The apex is where the file puts it: x = 0, z = H on each tube plane y = +-g.
+    assert nodes[points["tube_a.apex"]] == pytest.approx([0, 0.015, 0.15], abs=1e-15)
+    n = M.shape[0]
+
+    def row(first, second):
+        g = np.zeros(n)
+        g[dof[(points[first], "uy")]] += 1
+        g[dof[(points[second], "uy")]] -= 1
+        return g
+
+    drive = row("tube_a.apex", "tube_b.apex")
+    pick_in, pick_out = row("tube_a.pick_in", "tube_b.pick_in"), row("tube_a.pick_out", "tube_b.pick_out")
+    # Undamped modes at rest near 130 Hz (cmfm chooses at zero flow); the drive mode is the one
+    # with the largest (phi^T b)^2 / omega^2.
+    values, vectors = scipy.sparse.linalg.eigsh(K.tocsc(), k=4, M=M, sigma=(2 * np.pi * 130) ** 2)
+    stiffness = (K + flow**2 * N2).tocsc()
+    compliance = (vectors.T @ drive) ** 2 / values
+    best = int(np.argmax(compliance))
+    assert np.sqrt(values[best]) / (2 * np.pi) == pytest.approx(cmfm_result["mode_choice"]["undamped_frequency_hz"],
+                                                                rel=1e-9)
+    # (s^2 M + s (D + Phi C1) + K + Phi^2 N2) v = 0 by inverse iteration with the Rayleigh
+    # functional v^H Q(s) v = 0 as the shift: it converges to the eigenpair nearest the start.
+    damping = (D + flow * C1).tocsc()
+    v = vectors[:, best].astype(complex)
+    s = 1j * np.sqrt(values[best])
+    for _ in range(40):
+        Q = (s * s * M + s * damping + stiffness).tocsc()
+        w = scipy.sparse.linalg.splu(Q).solve((2 * s * M + damping) @ v)
+        v = w / np.linalg.norm(w)
+        a, b, c = np.vdot(v, M @ v), np.vdot(v, damping @ v), np.vdot(v, stiffness @ v)
+        roots = np.roots([a, b, c])
+        new = roots[np.argmin(np.abs(roots - s))]
+        # The Rayleigh functional of the round-off-limited vector scatters by ~1e-11 relative
+        # (K's entries span 9 orders): 1e-9 is converged, far below the 1e-6 compared.
+        converged = abs(new - s) < 1e-9 * abs(s)
+        s = new
+        if converged:
+            break
+    assert converged
+    # The residual against the size of its terms: round-off of K (stiff manifold beside thin
+    # tubes, entries over 9 orders) leaves ~1e-9 of it.
+    residual = np.linalg.norm((s * s * M + s * damping + stiffness) @ v)
+    scale = np.linalg.norm(stiffness @ v) + abs(s) * np.linalg.norm(damping @ v) + abs(s) ** 2 * np.linalg.norm(M @ v)
+    assert residual < 1e-8 * scale
+    phase = np.angle((pick_in @ v) / (pick_out @ v))
+    time_lag = phase / s.imag
+    # The default projection (20 modes + correction vectors) claims the time lag of the full
+    # problem to 1e-6 (issue 13); the frequency to 1e-9.
+    assert cmfm_result["frequency_hz"] == pytest.approx(s.imag / (2 * np.pi), rel=1e-9)
+    assert cmfm_result["time_lag_s"] == pytest.approx(time_lag, rel=1e-6)
+    assert abs(time_lag) > 1e-6  # 10 us at 0.1 kg/s: the flow is felt
+
+
+def test_dual_tube_near_choice_between_in_phase_and_antiphase_is_ambiguous(cmfm):
+    """The in-phase swing (134.13 Hz) and the antiphase drive mode (135.49 Hz) lie within 1 %:
+    near:134.8 says so, and --strict refuses it; drive is not ambiguous."""
+    status, out, err = run(cmfm, "coriolis", DUAL, "--mode", "near:134.8", "--sensors", "pick_in,pick_out")
+    assert "ambiguous" in err
+    status, out, err = run(cmfm, "coriolis", DUAL, "--mode", "near:134.8", "--sensors", "pick_in,pick_out", "--strict")
+    assert status == 2 and "ambiguous" in err
+    status, out, err = run(cmfm, "coriolis", DUAL, "--mode", "drive", "--sensors", "pick_in,pick_out", "--strict")
+    assert status == 0, err

@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <sstream>
 #include <system_error>
 
@@ -116,26 +117,62 @@ void write_matrix_market(const SparseMatrix& matrix, const std::string& path) {
   });
 }
 
+namespace {
+
+/// The matrices and dofs.csv of export_matrix_market into the (temporary) directory `dir`.
+void write_system_files(const System& system, const std::filesystem::path& dir) {
+  const std::pair<const char*, const PartitionedMatrix*> matrices[] = {
+      {"M", &system.mass},      {"D", &system.damping},         {"K", &system.stiffness},
+      {"C1", &system.coriolis}, {"N2", &system.flow_stiffness}, {"Np", &system.pressure_stiffness}};
+  for (const auto& [name, matrix] : matrices) {
+    write_matrix_market(matrix->free, (dir / (std::string(name) + ".mtx")).string());
+    write_matrix_market(matrix->casing,
+                        (dir / (std::string(name) + (name[1] ? "_12" : "12") + ".mtx")).string());
+  }
+  write_matrix_market(SparseMatrix(system.rigid_influence.sparseView(0.0, 0.0)), (dir / "R.mtx").string());
+  std::ostringstream dofs;
+  dofs << "index,node,direction\n";
+  for (std::size_t dof = 0; dof < system.dofs.size(); ++dof) {
+    const std::string& label = system.dofs.label(dof);
+    dofs << dof << ',' << csv_field(label.substr(0, label.rfind('.'))) << ','
+         << direction_name(system.dofs.direction_of(dof)) << '\n';
+  }
+  write_file_atomically((dir / "dofs.csv").string(), dofs.str());
+}
+
+std::string number_text(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", value);
+  return text;
+}
+
+}  // namespace
+
 void export_matrix_market(const System& system, const std::string& directory) {
+  write_directory_atomically(directory,
+                             [&](const std::string& temporary) { write_system_files(system, temporary); });
+}
+
+void export_matrix_market(const Model& model, const System& system,
+                          const std::map<std::string, std::size_t>& named_points,
+                          const std::string& directory) {
+  static const char* kinds[] = {"independent", "slave", "casing", "unused"};
   write_directory_atomically(directory, [&](const std::string& temporary) {
-    const std::filesystem::path dir(temporary);
-    const std::pair<const char*, const PartitionedMatrix*> matrices[] = {
-        {"M", &system.mass},      {"D", &system.damping},         {"K", &system.stiffness},
-        {"C1", &system.coriolis}, {"N2", &system.flow_stiffness}, {"Np", &system.pressure_stiffness}};
-    for (const auto& [name, matrix] : matrices) {
-      write_matrix_market(matrix->free, (dir / (std::string(name) + ".mtx")).string());
-      write_matrix_market(matrix->casing,
-                          (dir / (std::string(name) + (name[1] ? "_12" : "12") + ".mtx")).string());
+    write_system_files(system, temporary);
+    std::ostringstream nodes;
+    nodes << "index,name,x,y,z,kind\n";
+    for (std::size_t i = 0; i < model.nodes().size(); ++i) {
+      const Node& node = model.nodes()[i];
+      nodes << i << ',' << csv_field(node.name) << ',' << number_text(node.position.x()) << ','
+            << number_text(node.position.y()) << ',' << number_text(node.position.z()) << ','
+            << kinds[static_cast<int>(system.dofs.kind(i))] << '\n';
     }
-    write_matrix_market(SparseMatrix(system.rigid_influence.sparseView(0.0, 0.0)), (dir / "R.mtx").string());
-    std::ostringstream dofs;
-    dofs << "index,node,direction\n";
-    for (std::size_t dof = 0; dof < system.dofs.size(); ++dof) {
-      const std::string& label = system.dofs.label(dof);
-      dofs << dof << ',' << csv_field(label.substr(0, label.rfind('.'))) << ','
-           << direction_name(system.dofs.direction_of(dof)) << '\n';
-    }
-    write_file_atomically((dir / "dofs.csv").string(), dofs.str());
+    write_file_atomically(temporary + "/nodes.csv", nodes.str());
+    std::ostringstream points;
+    points << "name,node_index,node\n";
+    for (const auto& [name, node] : named_points)
+      points << csv_field(name) << ',' << node << ',' << csv_field(model.nodes()[node].name) << '\n';
+    write_file_atomically(temporary + "/named_points.csv", points.str());
   });
 }
 

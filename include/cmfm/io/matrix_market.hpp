@@ -5,12 +5,14 @@
 // leaves a half-written file or a directory that mixes two exports.
 #pragma once
 
+#include <map>
 #include <string>
 
 #include <Eigen/Core>
 
 #include "cmfm/assembly/assembly.hpp"
 #include "cmfm/modal/reduced_model.hpp"
+#include "cmfm/model/model.hpp"
 
 namespace cmfm {
 
@@ -28,6 +30,14 @@ void write_matrix_market(const Eigen::MatrixXd& matrix, const std::string& path)
 /// (rigid-body influence) and dofs.csv ("index,node,direction", 0-based index = row in the matrices), and the
 /// manifest kManifestName.
 void export_matrix_market(const System& system, const std::string& directory);
+
+/// The same set and the geometry a script needs to use it: nodes.csv ("index,name,x,y,z,kind", a
+/// row per node of `model`, positions in m with 17 digits, kind independent, slave, casing or
+/// unused as DofMap numbers it) and named_points.csv ("name,node_index,node": every named point,
+/// ModelFile::named_points, with the node it snapped to).
+void export_matrix_market(const Model& model, const System& system,
+                          const std::map<std::string, std::size_t>& named_points,
+                          const std::string& directory);
 
 /// Writes a reduced model into `directory` (created if missing, replaced as a set as
 /// export_matrix_market's), dense: K_red.mtx, D_red.mtx,
