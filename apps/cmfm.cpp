@@ -8,7 +8,7 @@
 //   cmfm statespace MODEL --inputs ... --outputs ... [--modes N] [--damping Q=1000] -o FILE.mat|.json
 //   cmfm frf MODEL --in NAME --out NAME --f A:B:N [--method reduced|full|both] [--csv FILE]
 //   cmfm percussion MODEL [--mode K] [--axis x] [--direction z]
-//   cmfm shapes MODEL [--modes 1,2,drive,near:HZ] [--flow PHI] --vtu DIR
+//   cmfm shapes MODEL [--modes 1,2,drive,near:HZ] [--flow PHI] [--vtu DIR] [--png DIR [--gif]]
 //
 // Exit status: 0 success, 2 bad input (with file:line:column, or naming the option), 1 numerical
 // failure (with --strict, also an unstable operating point; or an exception that is not cmfm's,
@@ -510,8 +510,11 @@ int run_program(int argc, char** argv) {
                                    "Coriolis modes are drawn"),
                 "give a mass flow in kg/s");
   non_empty(
-      shapes->add_option("--vtu", shapes_args.vtu, "directory of the ParaView files, replaced as one set"))
-      ->required();
+      shapes->add_option("--vtu", shapes_args.vtu, "directory of the ParaView files, replaced as one set"));
+  non_empty(
+      shapes->add_option("--png", shapes_args.png,
+                         "directory of a picture per mode (matplotlib; Python: $CMFM_PYTHON), one set"));
+  shapes->add_flag("--gif", shapes_args.gif, "with --png: also an animation of one period per mode");
   finite_number(shapes->add_option("--phase", shapes_args.phase_degrees,
                                    "phase [deg] of a Coriolis mode written as its displacement (default 0)"),
                 "give a phase in degrees");

@@ -10,10 +10,6 @@
 // Exit status: 0 done, 2 bad input (file:line:column, or naming the option), 1 numerical failure
 // (or a failed plot, or an exception that is not cmfm's), 3 an I/O failure (a full disk, a missing
 // permission, a failed rename).
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -34,8 +30,7 @@
 #include "cmfm/io/evaluation_file.hpp"
 #include "output.hpp"
 #include "progress_display.hpp"
-
-extern char** environ;
+#include "python_script.hpp"
 
 namespace {
 
@@ -128,69 +123,12 @@ std::string csv_curve(const std::vector<double>& frequencies, const Eigen::Vecto
   return out.str();
 }
 
-// The plotting script: next to the sources (a build tree) or installed with the program.
-std::string plot_script() {
-  if (const char* given = std::getenv("CMFM_PLOT_SCRIPT"))
-    return given;
-  for (const std::string& candidate :
-       {std::string(CMFM_SOURCE_PLOT_SCRIPT), std::string(CMFM_INSTALLED_PLOT_SCRIPT)}) {
-    if (std::filesystem::exists(candidate))
-      return candidate;
-  }
-  throw cmfm::InputError("--plot", "the plotting script plot_curves.py is not found",
-                         "set CMFM_PLOT_SCRIPT to its path (scripts/plot_curves.py in the sources)");
-}
-
-// The Python that runs the plotting script: $CMFM_PYTHON, else the one found at configure time (the
-// project's .venv/, which has matplotlib) while it is an executable file, else python3 from PATH.
-std::string plot_interpreter() {
-  if (const char* given = std::getenv("CMFM_PYTHON"); given && *given)
-    return given;
-  if (::access(CMFM_PYTHON_EXECUTABLE, X_OK) == 0)
-    return CMFM_PYTHON_EXECUTABLE;
-  return "python3";
-}
-
-// Runs the plotting script on `spec_path` with an argument vector, no shell: a folder name holding
-// $(...), quotes, spaces or a leading '-' is passed as it is (the paths are absolute, so none
-// starts with '-'). The script's standard output goes to standard error, which keeps standard
-// output for the report (--json).
+// Runs scripts/plot_curves.py on the figure spec (apps/python_script.hpp).
 void run_plot_script(const std::string& spec_path, const std::string& where) {
-  const std::string python = plot_interpreter();
-  const std::string script = std::filesystem::absolute(plot_script()).string();
-  std::vector<std::string> arguments{python, script, spec_path};
-  std::vector<char*> argv;
-  for (std::string& argument : arguments)
-    argv.push_back(argument.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, STDERR_FILENO, STDOUT_FILENO);
-  std::fflush(nullptr);
-  pid_t child = 0;
-  const int error = posix_spawnp(&child, python.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (error != 0) {
-    throw cmfm::NumericalError(
-        where, "the plotting script could not be started: " + python + ": " + std::strerror(error),
-        "set CMFM_PYTHON to a Python that has matplotlib");
-  }
-  const std::string fix =
-      "see its message above; it needs " + python + " with matplotlib (set CMFM_PYTHON to the Python to use)";
-  int status = 0;
-  while (::waitpid(child, &status, 0) < 0) {
-    if (errno != EINTR)
-      throw cmfm::NumericalError(where, std::string("the plotting script was lost: ") + std::strerror(errno),
-                                 fix);
-  }
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    throw cmfm::NumericalError(where,
-                               "the plotting script failed (" +
-                                   (WIFEXITED(status) ? "exit status " + std::to_string(WEXITSTATUS(status))
-                                                      : "signal " + std::to_string(WTERMSIG(status))) +
-                                   ")",
-                               fix);
-  }
+  cli::run_python_script(
+      cli::python_interpreter(CMFM_PYTHON_EXECUTABLE),
+      cli::find_script("CMFM_PLOT_SCRIPT", CMFM_SOURCE_PLOT_SCRIPT, CMFM_INSTALLED_PLOT_SCRIPT, "--plot"),
+      spec_path, where);
 }
 
 struct Outputs {

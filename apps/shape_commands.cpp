@@ -5,11 +5,13 @@
 #include <climits>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <set>
 
 #include "cmfm/constants.hpp"
 #include "output.hpp"
+#include "python_script.hpp"
 #include "stability_output.hpp"
 
 namespace cli {
@@ -105,9 +107,84 @@ std::vector<std::string> split_list(const std::string& list) {
 
 }  // namespace
 
+namespace {
+
+/// Where an attachment is at rest [m]: its node plus the offset, or the casing point.
+Eigen::Vector3d position_of(const cmfm::Model& model, const cmfm::Attachment& attachment) {
+  return attachment.node ? Eigen::Vector3d(model.nodes()[*attachment.node].position + attachment.offset)
+                         : attachment.offset;
+}
+
+json vector_json(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
+
+/// The figure spec of scripts/plot_shapes.py: the nodes, the element lines, the transducers and
+/// named points, and per shape its title and its displacement (real and imaginary parts).
+json shapes_plot_spec(const cmfm::ModelFile& file, const std::vector<cmfm::ModeShape>& shapes, bool gif) {
+  const cmfm::Model& model = file.model;
+  json nodes = json::array(), lines = json::array(), marks = json::array();
+  for (const cmfm::Node& node : model.nodes())
+    nodes.push_back(vector_json(node.position));
+  auto line = [&](std::size_t a, std::size_t b) { lines.push_back({a, b}); };
+  for (const auto& e : model.beams())
+    line(e.nodes[0], e.nodes[1]);
+  for (const auto& e : model.tubes())
+    line(e.beam.nodes[0], e.beam.nodes[1]);
+  for (const auto& e : model.trusses())
+    line(e.nodes[0], e.nodes[1]);
+  for (const auto& e : model.bushings())
+    line(e.nodes[0], e.nodes[1]);
+  for (const auto& e : model.rigid_links())
+    line(e.master, e.slave);
+  for (const auto& actuator : model.actuators())
+    marks.push_back({{"kind", "actuator"},
+                     {"name", actuator.name},
+                     {"position", vector_json(position_of(model, actuator.on))}});
+  for (const auto& sensor : model.sensors())
+    marks.push_back({{"kind", "sensor"},
+                     {"name", sensor.name},
+                     {"position", vector_json(position_of(model, sensor.point))}});
+  for (const auto& [name, node] : file.named_points)
+    marks.push_back(
+        {{"kind", "point"}, {"name", name}, {"position", vector_json(model.nodes()[node].position)}});
+  json list = json::array();
+  for (const cmfm::ModeShape& shape : shapes) {
+    json real = json::array(), imaginary = json::array();
+    for (Eigen::Index i = 0; i < shape.node_motion.rows(); ++i) {
+      const Eigen::Vector3cd u = shape.node_motion.row(i).leftCols<3>().transpose();
+      real.push_back(vector_json(u.real()));
+      imaginary.push_back(vector_json(u.imag()));
+    }
+    char frequency[64];
+    std::snprintf(frequency, sizeof frequency, "%.6g Hz", shape.frequency_hz);
+    list.push_back(
+        {{"file", cmfm::vtu_file_stem(shape)},
+         {"title", shape.name + ": " + frequency + (shape.label.empty() ? "" : ", " + shape.label)},
+         {"complex", shape.complex},
+         {"displacement_real", real},
+         {"displacement_imaginary", imaginary}});
+  }
+  return {{"model", file.files.empty() ? "" : file.files.front()},
+          {"nodes", nodes},
+          {"lines", lines},
+          {"marks", marks},
+          {"gif", gif},
+          {"shapes", list}};
+}
+
+}  // namespace
+
 int run_shapes(const Common& common, const ShapesArgs& args) {
-  if (args.vtu.empty())
-    throw cmfm::InputError("--vtu", "is missing", "give a directory for the ParaView files: --vtu DIR");
+  if (args.vtu.empty() && args.png.empty())
+    throw cmfm::InputError("--vtu / --png", "neither is given",
+                           "give a directory for the ParaView files (--vtu DIR) or the pictures (--png DIR)");
+  if (args.gif && args.png.empty())
+    throw cmfm::InputError("--gif", "needs --png", "give --png DIR: the animations go beside the pictures");
+  if (!args.vtu.empty() && !args.png.empty() &&
+      std::filesystem::absolute(args.vtu).lexically_normal() ==
+          std::filesystem::absolute(args.png).lexically_normal())
+    throw cmfm::InputError("--vtu " + args.vtu, "is also the --png directory", "give two directories");
   check_at_least("--ring-points", args.ring_points, 3,
                  "give 16 (the default) or another count from 3 to 256");
   check_at_most("--ring-points", args.ring_points, 256, "a ring of 256 points is smooth at any zoom");
@@ -120,7 +197,10 @@ int run_shapes(const Common& common, const ShapesArgs& args) {
   for (const std::string& specification : specifications)
     if (is_mode_index(specification) && specification.size() < 10)
       highest = std::max(highest, std::stoi(specification));
-  cmfm::check_output_directory(args.vtu, "--vtu " + args.vtu);
+  if (!args.vtu.empty())
+    cmfm::check_output_directory(args.vtu, "--vtu " + args.vtu);
+  if (!args.png.empty())
+    cmfm::check_output_directory(args.png, "--png " + args.png);
   Progress progress;
   const auto [file, system] = load_and_assemble(common, progress);
   const int largest = largest_mode_count(system);
@@ -178,8 +258,22 @@ int run_shapes(const Common& common, const ShapesArgs& args) {
   options.ring_points = args.ring_points;
   options.surfaces = !args.centre_lines;
   options.phase = args.phase_degrees * cmfm::pi / 180;
-  progress.stage("writing " + args.vtu);
-  cmfm::write_mode_shapes_vtu(file.model, shapes, args.vtu, options);
+  if (!args.vtu.empty()) {
+    progress.stage("writing " + args.vtu);
+    cmfm::write_mode_shapes_vtu(file.model, shapes, args.vtu, options);
+  }
+  if (!args.png.empty()) {
+    progress.stage("drawing " + args.png);
+    const std::string script =
+        find_script("CMFM_SHAPES_SCRIPT", CMFM_SOURCE_SHAPES_SCRIPT, CMFM_INSTALLED_SHAPES_SCRIPT, "--png");
+    const json spec = shapes_plot_spec(file, shapes, args.gif);
+    cmfm::write_directory_atomically(args.png, [&](const std::string& folder) {
+      const std::string spec_path = std::filesystem::absolute(folder + "/shapes.plot.json").string();
+      cmfm::write_file_atomically(spec_path, json_text(spec, -1) + "\n");
+      run_python_script(python_interpreter(CMFM_PYTHON_EXECUTABLE), script, spec_path, "--png " + args.png);
+      std::filesystem::remove(spec_path);  // an intermediate: the set is the pictures
+    });
+  }
   progress.stage("done");
 
   json list = json::array();
@@ -201,8 +295,12 @@ int run_shapes(const Common& common, const ShapesArgs& args) {
     std::cout << json_text(out) << "\n";
     return 0;
   }
-  std::printf("%s: %zu mode shapes at mass flow %.6g kg/s written to %s (open modes.pvd in ParaView)\n",
-              common.model_path.c_str(), shapes.size(), flow, args.vtu.c_str());
+  std::printf("%s: %zu mode shapes at mass flow %.6g kg/s", common.model_path.c_str(), shapes.size(), flow);
+  if (!args.vtu.empty())
+    std::printf(" written to %s (open modes.pvd in ParaView)", args.vtu.c_str());
+  if (!args.png.empty())
+    std::printf("%s drawn in %s", args.vtu.empty() ? "" : ";", args.png.c_str());
+  std::printf("\n");
   std::printf("%5s %14s  %-26s %s\n", "mode", "f [Hz]", "file", "what it is");
   for (std::size_t i = 0; i < shapes.size(); ++i)
     std::printf("%5d %14.6f  %-26s %s\n", choices[i].index + 1, shapes[i].frequency_hz,

@@ -13,6 +13,8 @@ struct ShapesArgs {
   std::string modes;           ///< "1,2,drive,near:60" (default: the first six)
   std::optional<double> flow;  ///< default: the operating point; at a flow the Coriolis modes are drawn
   std::string vtu;             ///< write the ParaView files (.vtu per mode, modes.pvd) to this directory
+  std::string png;             ///< draw a picture per mode into this directory (scripts/plot_shapes.py)
+  bool gif = false;            ///< with png: also an animation of one period per mode
   double phase_degrees = 0;    ///< the phase of a Coriolis mode written as its displacement
   int ring_points = 16;        ///< points around each tube surface ring
   bool centre_lines = false;   ///< no tube surfaces

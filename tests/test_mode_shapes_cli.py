@@ -200,6 +200,9 @@ def test_sweep_and_percussion_take_a_mode_choice(cmfm):
     (["shapes", WINDOW, "--vtu", "{tmp}/v", "--ring-points", "2"], "--ring-points 2"),
     (["shapes", WINDOW, "--vtu", "{tmp}/v", "--modes", "1000"], "--modes 1000"),
     (["shapes", WINDOW, "--vtu", "{tmp}/file"], "--vtu"),
+    (["shapes", WINDOW], "neither is given"),
+    (["shapes", WINDOW, "--vtu", "{tmp}/v", "--gif"], "--gif: needs --png"),
+    (["shapes", WINDOW, "--vtu", "{tmp}/v", "--png", "{tmp}/v"], "is also the --png directory"),
 ])
 def test_bad_choices_are_refused_naming_the_option(cmfm, tmp_path, args, message):
     (tmp_path / "file").write_text("not a directory\n")
@@ -321,3 +324,31 @@ def test_dual_tube_near_choice_between_in_phase_and_antiphase_is_ambiguous(cmfm)
     assert status == 2 and "ambiguous" in err
     status, out, err = run(cmfm, "coriolis", DUAL, "--mode", "drive", "--sensors", "pick_in,pick_out", "--strict")
     assert status == 0, err
+
+
+def test_pictures_and_animation_without_a_shell(cmfm, tmp_path):
+    """--png draws a picture per mode and --gif one period of it (24 frames), through the Python
+    script started without a shell: a folder name with $(...) and a quote is a name."""
+    from PIL import Image
+    directory = tmp_path / 'p$(touch pwned)"q'
+    status, out, err = run(cmfm, "shapes", WINDOW, "--modes", "drive", "--flow", "1e-3", "--png", directory, "--gif",
+                           cwd=tmp_path)
+    assert status == 0, err
+    assert not (tmp_path / "pwned").exists()
+    picture, animation = directory / "Coriolis_mode_3.png", directory / "Coriolis_mode_3.gif"
+    assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with Image.open(animation) as gif:
+        assert gif.format == "GIF" and gif.n_frames == 24
+    assert sorted(p.name for p in directory.iterdir()) == [".cmfm-manifest", animation.name, picture.name]
+
+
+@pytest.mark.parametrize("model", sorted(EXAMPLES.glob("*.yaml")), ids=lambda p: p.name)
+def test_the_docs_have_the_pictures_of_every_example(cmfm, tmp_path, model):
+    """docs/pictures/NAME/ is what scripts/example_pictures.sh makes with `cmfm shapes --png`: the
+    same files (the pictures themselves depend on the matplotlib version, their names do not)."""
+    committed = HERE.parent / "docs" / "pictures" / model.stem
+    status, out, err = run(cmfm, "shapes", model, "--png", tmp_path / "p")
+    assert status == 0, err
+    made = sorted(p.name for p in (tmp_path / "p").iterdir())
+    assert sorted(p.name for p in committed.iterdir()) == made
+    assert any(name.endswith(".png") for name in made)
