@@ -429,9 +429,9 @@ int run_program(int argc, char** argv) {
       app.add_subcommand("sweep", "modes against mass flow or fluid density; divergence and flutter");
   add_common(sweep);
   cli::SweepArgs sweep_args;
-  sweep->add_option(
-      "--flow", sweep_args.flow_range,
-      "mass flows START:STOP:COUNT [kg/s] (COUNT: 2 to " + std::to_string(cli::kMaxFlowSteps) + ")");
+  sweep->add_option("--flow", sweep_args.flow_range,
+                    "mass flows START:STOP:COUNT [kg/s] (COUNT: 2 to " + std::to_string(cli::kMaxFlowSteps) +
+                        "); with --density the one mass flow it runs at");
   sweep->add_option("--density", sweep_args.density_range,
                     "fluid densities START:STOP:COUNT [kg/m^3] (COUNT: 2 to " +
                         std::to_string(cli::kMaxDensitySteps) + ")");

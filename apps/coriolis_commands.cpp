@@ -426,9 +426,21 @@ std::string csv_number(double value) {
 }  // namespace
 
 int run_sweep(const Common& common, const SweepArgs& args) {
-  if (args.flow_range.empty() == args.density_range.empty()) {
-    throw cmfm::InputError("--flow / --density", "sweep needs exactly one of --flow and --density",
+  if (args.flow_range.empty() && args.density_range.empty()) {
+    throw cmfm::InputError("--flow / --density", "sweep needs --flow or --density",
                            "write --flow 0:0.01:21 or --density 1.2:998:5");
+  }
+  // With --density, --flow is the one mass flow the density sweep runs at (default: the operating
+  // point's).
+  std::optional<double> density_sweep_flow;
+  if (!args.density_range.empty() && !args.flow_range.empty()) {
+    char* end = nullptr;
+    const double value = std::strtod(args.flow_range.c_str(), &end);
+    if (args.flow_range.find(':') != std::string::npos || *end != '\0' || !std::isfinite(value))
+      throw cmfm::InputError("--flow " + args.flow_range,
+                             "with --density is the one mass flow the sweep runs at",
+                             "give one number in kg/s, e.g. --density 1.2:998:5 --flow 0.01");
+    density_sweep_flow = value;
   }
   check_at_least("--count", args.count.value_or(1), 1, "count modes from 1");
   if (args.mode.empty() != args.sensors.empty()) {
@@ -437,7 +449,7 @@ int run_sweep(const Common& common, const SweepArgs& args) {
   }
   if (!args.csv.empty())
     check_output("--csv", args.csv, common.json);
-  const bool by_flow = !args.flow_range.empty();
+  const bool by_flow = args.density_range.empty();
   const std::vector<double> values = by_flow ? parse_range("--flow", args.flow_range, kMaxFlowSteps)
                                              : parse_range("--density", args.density_range, kMaxDensitySteps);
   for (const double density : values)
@@ -526,7 +538,7 @@ int run_sweep(const Common& common, const SweepArgs& args) {
       cmfm::SweepOptions step_options = options;
       step_options.modes.count =
           std::min<int>(options.modes.count, static_cast<int>(2 * reduced.model.size()));
-      const double flow = file.operating_point.mass_flow;
+      const double flow = density_sweep_flow.value_or(file.operating_point.mass_flow);
       cmfm::FlowSweep one = cmfm::sweep_flow(reduced.model, {flow}, pressure, step_options);
       cmfm::FlowSweepStep step = std::move(one.steps.front());
       phases.push_back(modal_phase(step.modes, reduced.model, flow));
@@ -621,23 +633,46 @@ int run_sweep(const Common& common, const SweepArgs& args) {
     json document{{"model", common.model_path}, {"sweep", by_flow ? "mass_flow" : "fluid_density"},
                   {"pressure_pa", pressure},    {"steps", steps},
                   {"critical", critical},       {"resolution", resolution}};
+    if (!by_flow)
+      document["mass_flow_kg_s"] = density_sweep_flow.value_or(file.operating_point.mass_flow);
+    if (resolved)
+      document["mode_choice"] = {{"mode", resolved->mode},
+                                 {"how", resolved->choice.how},
+                                 {"label", resolved->label},
+                                 {"undamped_frequency_hz", resolved->frequency_hz},
+                                 {"doubts", resolved->choice.doubts}};
     if (!degenerate_sweep_warning.empty())
       document["warnings"] = json::array({degenerate_sweep_warning});
     std::cout << json_text(document) << "\n";
     return 0;
   }
-  std::printf("%s: %zu steps over %s\n", common.model_path.c_str(), sweep.steps.size(),
-              by_flow ? "mass flow" : "fluid density");
+  if (by_flow)
+    std::printf("%s: %zu steps over mass flow\n", common.model_path.c_str(), sweep.steps.size());
+  else
+    std::printf("%s: %zu steps over fluid density at mass flow %.6g kg/s\n", common.model_path.c_str(),
+                sweep.steps.size(), density_sweep_flow.value_or(file.operating_point.mass_flow));
+  if (resolved)
+    std::printf("followed: mode %d (%s, %.6g Hz undamped%s%s) seen by %s, %s\n", resolved->mode,
+                resolved->choice.how.c_str(), resolved->frequency_hz, resolved->label.empty() ? "" : ", ",
+                resolved->label.c_str(), sensors->names[0].c_str(), sensors->names[1].c_str());
   std::printf("%5s %14s %6s", "step", by_flow ? "Phi [kg/s]" : "rho_f [kg/m3]", "stable");
   for (std::size_t j = 0; j < sweep.steps.front().modes.size(); ++j)
     std::printf("   f%-2zu [Hz]", j + 1);
+  if (sensors)
+    std::printf(" %16s %16s", ("dphi" + std::to_string(mode) + " [rad]").c_str(),
+                ("dt" + std::to_string(mode) + " [s]").c_str());
   std::printf("\n");
   for (std::size_t i = 0; i < sweep.steps.size(); ++i) {
     const auto& step = sweep.steps[i];
     std::printf("%5zu %14.6g %6s", i + 1, by_flow ? step.mass_flow : densities[i],
                 step.stable ? "yes" : "NO");
-    for (const auto& mode : step.modes)
-      std::printf(" %10.4f", mode.frequency_hz());
+    for (const auto& step_mode : step.modes)
+      std::printf(" %10.4f", step_mode.frequency_hz());
+    // The followed mode's phase difference and time lag ("-": the sensors do not see it there).
+    if (sensors && phases[i])
+      std::printf(" %16.9e %16.9e", phases[i]->exact, phases[i]->time_lag);
+    else if (sensors)
+      std::printf(" %16s %16s", "-", "-");
     std::printf("\n");
   }
   if (sweep.critical) {

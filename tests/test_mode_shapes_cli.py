@@ -352,3 +352,23 @@ def test_the_docs_have_the_pictures_of_every_example(cmfm, tmp_path, model):
     made = sorted(p.name for p in (tmp_path / "p").iterdir())
     assert sorted(p.name for p in committed.iterdir()) == made
     assert any(name.endswith(".png") for name in made)
+
+
+def test_sweep_table_shows_the_followed_phase_and_a_density_sweep_its_flow(cmfm):
+    status, out, err = run(cmfm, "sweep", WINDOW, "--flow", "0:1e-3:3", "--mode", "drive", "--sensors", "s1,s2")
+    assert status == 0, err
+    assert "followed: mode 3 (the drive mode" in out and "dt3 [s]" in out
+    document = json.loads(run(cmfm, "sweep", WINDOW, "--flow", "0:1e-3:3", "--mode", "drive", "--sensors", "s1,s2",
+                              "--json")[1])
+    last = [line for line in out.splitlines() if line.strip().startswith("3 ")][0]
+    assert float(last.split()[-1]) == pytest.approx(document["steps"][2]["time_lag_s"], rel=1e-9)
+    assert document["mode_choice"]["label"] == "drive, out-of-plane twist"
+    # A density sweep runs at --flow (here 1e-3 kg/s instead of the file's 0) and says so.
+    status, out, err = run(cmfm, "sweep", WINDOW, "--density", "1.2:998:3", "--flow", "1e-3", "--mode", "3",
+                           "--sensors", "s1,s2", "--json")
+    assert status == 0, err
+    document = json.loads(out)
+    assert document["mass_flow_kg_s"] == 1e-3
+    assert all(step["time_lag_s"] != 0 for step in document["steps"])
+    status, out, err = run(cmfm, "sweep", WINDOW, "--density", "1.2:998:3", "--flow", "1e-3")
+    assert status == 0 and "over fluid density at mass flow 0.001 kg/s" in out, err
