@@ -339,11 +339,18 @@ int run_export(const Common& common, const std::string& directory, const std::st
   Progress progress;
   const auto [file, system] = load_and_assemble(common, progress);
   progress.stage("writing " + directory);
-  cmfm::export_matrix_market(file.model, system, file.named_points, directory);
+  cmfm::ExportDescription description;
+  description.named_points = file.named_points;
+  description.mass_flow = file.operating_point.mass_flow;
+  description.pressure = file.operating_point.pressure;
+  description.modal_damping_ratio = file.modal_damping.ratio();
+  description.source = common.model_path;
+  cmfm::export_model(file.model, system, description, directory);
   progress.stage("done");
   const json matrices = {"M.mtx",   "D.mtx",    "K.mtx",     "C1.mtx",          "N2.mtx",    "Np.mtx",
                          "M12.mtx", "D12.mtx",  "K12.mtx",   "C1_12.mtx",       "N2_12.mtx", "Np_12.mtx",
-                         "R.mtx",   "dofs.csv", "nodes.csv", "named_points.csv"};
+                         "R.mtx",   "dofs.csv", "nodes.csv", "named_points.csv", "elements.csv",
+                         "B.mtx",   "B12.mtx",  "C.mtx",     "C12.mtx",          "model.json"};
   if (common.json) {
     json files = matrices;
     files.push_back(cmfm::kManifestName);

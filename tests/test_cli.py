@@ -412,7 +412,7 @@ def test_export_matrices_reproduce_modes(cmfm, tmp_path):
 def test_export_table_output(cmfm, tmp_path):
     status, out, err = run(cmfm, "export", EXAMPLE, "--matrices", tmp_path / "m")
     assert status == 0 and err == "", err
-    assert "wrote 16 files (114 DOFs)" in out
+    assert "wrote 22 files (114 DOFs)" in out
 
 
 def test_export_under_a_regular_file(cmfm, tmp_path):

@@ -28,7 +28,8 @@ EXAMPLE = ROOT / "examples" / "straight_pipe.yaml"
 CONTROL = ROOT / "examples" / "control" / "ch3_two_mass.yaml"
 MANIFEST = ".cmfm-manifest"
 EXPORT_FILES = sorted(["M.mtx", "D.mtx", "K.mtx", "C1.mtx", "N2.mtx", "Np.mtx", "M12.mtx", "D12.mtx", "K12.mtx",
-                       "C1_12.mtx", "N2_12.mtx", "Np_12.mtx", "R.mtx", "dofs.csv", "nodes.csv", "named_points.csv", MANIFEST])
+                       "C1_12.mtx", "N2_12.mtx", "Np_12.mtx", "R.mtx", "dofs.csv", "nodes.csv", "named_points.csv", "elements.csv", "B.mtx", "B12.mtx",
+                       "C.mtx", "C12.mtx", "model.json", MANIFEST])
 
 
 def run(program, *args, cwd=None, env=None, stdout=subprocess.PIPE, file_size_limit=None, timeout=120):

@@ -274,6 +274,18 @@ def test_dual_tube_drive_mode_and_time_lag_against_an_independent_solve(cmfm, tm
 
     drive = row("tube_a.apex", "tube_b.apex")
     pick_in, pick_out = row("tube_a.pick_in", "tube_b.pick_in"), row("tube_a.pick_out", "tube_b.pick_out")
+    # The export's own transducer matrices (B.mtx, C.mtx, named in model.json) are these rows.
+    import scipy.io
+    description = json.loads((directory / "model.json").read_text())
+    column = {entry["name"]: entry["column"] for entry in description["inputs"]}
+    line = {entry["name"]: entry["row"] for entry in description["outputs"]}
+    B, C = scipy.io.mmread(str(directory / "B.mtx")), scipy.io.mmread(str(directory / "C.mtx"))
+    assert np.array_equal(B[:, column["drive"]], drive)
+    assert np.array_equal(C[line["pick_in"]], pick_in) and np.array_equal(C[line["pick_out"]], pick_out)
+    assert description["damping"]["modal"]["zeta"] == 1 / (2 * 1000)  # Q = 1000 in the file
+    assert description["operating_point"] == {"mass_flow_kg_s": 0, "pressure_pa": 0}
+    types = {l.split(",")[2] for l in (directory / "elements.csv").read_text().splitlines()[1:]}
+    assert types == {"tube"}
     # Undamped modes at rest near 130 Hz (cmfm chooses at zero flow); the drive mode is the one
     # with the largest (phi^T b)^2 / omega^2.
     values, vectors = scipy.sparse.linalg.eigsh(K.tocsc(), k=4, M=M, sigma=(2 * np.pi * 130) ** 2)

@@ -12,6 +12,7 @@
 
 #include "../json_rows.hpp"
 #include "atomic_write.hpp"
+#include "cmfm/assembly/transducer_matrices.hpp"
 #include "cmfm/error.hpp"
 
 namespace cmfm {
@@ -153,10 +154,10 @@ void export_matrix_market(const System& system, const std::string& directory) {
                              [&](const std::string& temporary) { write_system_files(system, temporary); });
 }
 
-void export_matrix_market(const Model& model, const System& system,
-                          const std::map<std::string, std::size_t>& named_points,
-                          const std::string& directory) {
+void export_model(const Model& model, const System& system, const ExportDescription& description,
+                  const std::string& directory) {
   static const char* kinds[] = {"independent", "slave", "casing", "unused"};
+  const TransducerMatrices transducers = transducer_matrices(model, system);
   write_directory_atomically(directory, [&](const std::string& temporary) {
     write_system_files(system, temporary);
     std::ostringstream nodes;
@@ -170,9 +171,80 @@ void export_matrix_market(const Model& model, const System& system,
     write_file_atomically(temporary + "/nodes.csv", nodes.str());
     std::ostringstream points;
     points << "name,node_index,node\n";
-    for (const auto& [name, node] : named_points)
+    for (const auto& [name, node] : description.named_points)
       points << csv_field(name) << ',' << node << ',' << csv_field(model.nodes()[node].name) << '\n';
     write_file_atomically(temporary + "/named_points.csv", points.str());
+    std::ostringstream elements;
+    elements << "index,name,type,node_a,node_b\n";
+    std::size_t index = 0;
+    auto element = [&](const std::string& name, const char* type, std::size_t a, long b) {
+      elements << index++ << ',' << csv_field(name) << ',' << type << ',' << a << ',' << b << '\n';
+    };
+    for (const Beam& e : model.beams())
+      element(e.name, "beam", e.nodes[0], static_cast<long>(e.nodes[1]));
+    for (const Tube& e : model.tubes())
+      element(e.beam.name, "tube", e.beam.nodes[0], static_cast<long>(e.beam.nodes[1]));
+    for (const Truss& e : model.trusses())
+      element(e.name, "truss", e.nodes[0], static_cast<long>(e.nodes[1]));
+    for (const Bushing& e : model.bushings())
+      element(e.name, "bushing", e.nodes[0], static_cast<long>(e.nodes[1]));
+    for (const RigidLink& e : model.rigid_links())
+      element(e.name, "rigid_link", e.master, static_cast<long>(e.slave));
+    for (const RigidBody& e : model.rigid_bodies())
+      element(e.name, "rigid_body", e.node, -1);
+    write_file_atomically(temporary + "/elements.csv", elements.str());
+    write_matrix_market(transducers.input_free, temporary + "/B.mtx");
+    write_matrix_market(transducers.input_casing, temporary + "/B12.mtx");
+    write_matrix_market(transducers.output_free, temporary + "/C.mtx");
+    write_matrix_market(transducers.output_casing, temporary + "/C12.mtx");
+    nlohmann::json inputs = nlohmann::json::array(), outputs = nlohmann::json::array();
+    for (std::size_t k = 0; k < transducers.input_names.size(); ++k)
+      inputs.push_back({{"column", k},
+                        {"name", transducers.input_names[k]},
+                        {"kind", k < model.actuators().size() ? "actuator" : "input"},
+                        {"unit", "N"}});
+    for (std::size_t k = 0; k < transducers.output_names.size(); ++k) {
+      const bool acceleration = transducers.output_is_acceleration[k];
+      outputs.push_back({{"row", k},
+                         {"name", transducers.output_names[k]},
+                         {"kind", k < model.sensors().size() ? "sensor" : "output"},
+                         {"reads", acceleration ? "accelerations q'', a0" : "displacements q, x0"},
+                         {"unit", acceleration ? "m/s^2" : "m"}});
+    }
+    nlohmann::json modal = nullptr;
+    if (description.modal_damping_ratio)
+      modal = {{"zeta", *description.modal_damping_ratio},
+               {"applies_to", "every mode of a reduced model (cmfm statespace, coriolis --modal-damping); "
+                              "not in D.mtx"}};
+    const nlohmann::json document{
+        {"format", "cmfm export"},
+        {"format_version", 1},
+        {"source", description.source},
+        {"dofs", system.size()},
+        {"nodes", model.nodes().size()},
+        {"operating_point", {{"mass_flow_kg_s", description.mass_flow}, {"pressure_pa", description.pressure}}},
+        {"operating_matrices",
+         "C = Phi C1, N = Phi^2 N2 + p Np; the quadratic problem (s^2 M + s (D + C) + K + N) q = f"},
+        {"units",
+         {{"dofs", "translations m, rotations rad (dofs.csv: ux uy uz rx ry rz)"},
+          {"M", "kg, kg m, kg m^2"},
+          {"K", "N/m, N/rad, N m/m, N m/rad"},
+          {"D", "N s/m, ... (as K, times s)"},
+          {"C1", "D per kg/s"},
+          {"N2", "K per (kg/s)^2"},
+          {"Np", "K per Pa"},
+          {"R", "m/m, m/rad (free DOFs per unit casing motion about the casing reference point)"},
+          {"casing_reference_m",
+           {model.casing_reference().x(), model.casing_reference().y(), model.casing_reference().z()}}}},
+        {"damping",
+         {{"D", {{"rayleigh_alpha_per_s", model.rayleigh_alpha()},
+                 {"rayleigh_beta_s", model.rayleigh_beta()},
+                 {"bushing_dampers", !model.bushings().empty()}}},
+          {"modal", modal}}},
+        {"inputs", inputs},
+        {"outputs", outputs}};
+    write_file_atomically(temporary + "/model.json",
+                          document.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   });
 }
 

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
@@ -31,13 +32,33 @@ void write_matrix_market(const Eigen::MatrixXd& matrix, const std::string& path)
 /// manifest kManifestName.
 void export_matrix_market(const System& system, const std::string& directory);
 
-/// The same set and the geometry a script needs to use it: nodes.csv ("index,name,x,y,z,kind", a
-/// row per node of `model`, positions in m with 17 digits, kind independent, slave, casing or
-/// unused as DofMap numbers it) and named_points.csv ("name,node_index,node": every named point,
-/// ModelFile::named_points, with the node it snapped to).
-void export_matrix_market(const Model& model, const System& system,
-                          const std::map<std::string, std::size_t>& named_points,
-                          const std::string& directory);
+/// What export_model writes beside the matrices (from the model file).
+struct ExportDescription {
+  std::map<std::string, std::size_t> named_points;  ///< "tube.point" -> node (ModelFile::named_points)
+  double mass_flow = 0.0;                           ///< the operating point [kg/s]
+  double pressure = 0.0;                            ///< [Pa]
+  /// zeta of every mode when the model has modal damping (applied in reduced models, not in D).
+  std::optional<double> modal_damping_ratio;
+  std::string source;  ///< the model file, for the record
+};
+
+/// export_matrix_market's set and everything a script needs to use the matrices without reverse
+/// engineering (docs/export-format.md):
+///   nodes.csv          index,name,x,y,z,kind: every node (positions [m], 17 digits; kind
+///                      independent, slave, casing or unused as DofMap numbers it)
+///   named_points.csv   name,node_index,node: every named point and the node it snapped to
+///   elements.csv       index,name,type,node_a,node_b: beams, tubes, trusses, bushings, rigid
+///                      links (node indices; a rigid link is master, slave) and rigid bodies (node_b -1)
+///   B.mtx, B12.mtx     the inputs (actuators, then named inputs) on the free DOFs (n x inputs) and
+///                      their reactions on the casing DOFs (6 x inputs) [N per unit input]
+///   C.mtx, C12.mtx     the outputs (sensors, then named outputs) on the free DOFs (outputs x n) and
+///                      on the casing DOFs (outputs x 6)
+///   model.json         the operating point, the units of every matrix, the damping actually used
+///                      (D.mtx: Rayleigh alpha, beta and the bushing dampers; the modal damping
+///                      ratio, which D does not hold), the input and output names, kinds and units
+/// Throws as export_matrix_market.
+void export_model(const Model& model, const System& system, const ExportDescription& description,
+                  const std::string& directory);
 
 /// Writes a reduced model into `directory` (created if missing, replaced as a set as
 /// export_matrix_market's), dense: K_red.mtx, D_red.mtx,
