@@ -38,3 +38,7 @@ foreach(suite IN LISTS cmfm_python_suites)
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(${suite_name} PROPERTIES TIMEOUT 900 LABELS cli ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
 endforeach()
+# The suites that hold cmfm to its work limits on the largest inputs it accepts (time and memory on
+# the 2-core machine): label work_bounds. Under the sanitizers their limits do not apply and they
+# only repeat, slowly, the code paths of the other suites, so scripts/test.sh leaves them out there.
+set_tests_properties(test_hardening_control_large test_hardening_model_bounds PROPERTIES LABELS "cli;work_bounds")

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 import yaml
 
-from cli_support import run
+from cli_support import run, sanitized
 
 HERE = pathlib.Path(__file__).resolve().parent
 EXAMPLES = HERE.parent / "examples"
@@ -358,6 +358,8 @@ def test_pictures_and_animation_without_a_shell(cmfm, tmp_path):
 def test_the_docs_have_the_pictures_of_every_example(cmfm, tmp_path, model):
     """docs/pictures/NAME/ is what scripts/example_pictures.sh makes with `cmfm shapes --png`: the
     same files (the pictures themselves depend on the matplotlib version, their names do not)."""
+    if sanitized(cmfm):
+        pytest.skip("the time here is matplotlib's, not cmfm's: the Release run checks the pictures")
     committed = HERE.parent / "docs" / "pictures" / model.stem
     status, out, err = run(cmfm, "shapes", model, "--png", tmp_path / "p")
     assert status == 0, err
