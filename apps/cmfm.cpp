@@ -347,10 +347,10 @@ int run_export(const Common& common, const std::string& directory, const std::st
   description.source = common.model_path;
   cmfm::export_model(file.model, system, description, directory);
   progress.stage("done");
-  const json matrices = {"M.mtx",   "D.mtx",    "K.mtx",     "C1.mtx",          "N2.mtx",    "Np.mtx",
-                         "M12.mtx", "D12.mtx",  "K12.mtx",   "C1_12.mtx",       "N2_12.mtx", "Np_12.mtx",
-                         "R.mtx",   "dofs.csv", "nodes.csv", "named_points.csv", "elements.csv",
-                         "B.mtx",   "B12.mtx",  "C.mtx",     "C12.mtx",          "model.json"};
+  const json matrices = {"M.mtx",   "D.mtx",    "K.mtx",     "C1.mtx",           "N2.mtx",       "Np.mtx",
+                         "M12.mtx", "D12.mtx",  "K12.mtx",   "C1_12.mtx",        "N2_12.mtx",    "Np_12.mtx",
+                         "R.mtx",   "dofs.csv", "nodes.csv", "named_points.csv", "elements.csv", "B.mtx",
+                         "B12.mtx", "C.mtx",    "C12.mtx",   "model.json"};
   if (common.json) {
     json files = matrices;
     files.push_back(cmfm::kManifestName);

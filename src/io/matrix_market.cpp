@@ -214,15 +214,17 @@ void export_model(const Model& model, const System& system, const ExportDescript
     nlohmann::json modal = nullptr;
     if (description.modal_damping_ratio)
       modal = {{"zeta", *description.modal_damping_ratio},
-               {"applies_to", "every mode of a reduced model (cmfm statespace, coriolis --modal-damping); "
-                              "not in D.mtx"}};
+               {"applies_to",
+                "every mode of a reduced model (cmfm statespace, coriolis --modal-damping); "
+                "not in D.mtx"}};
     const nlohmann::json document{
         {"format", "cmfm export"},
         {"format_version", 1},
         {"source", description.source},
         {"dofs", system.size()},
         {"nodes", model.nodes().size()},
-        {"operating_point", {{"mass_flow_kg_s", description.mass_flow}, {"pressure_pa", description.pressure}}},
+        {"operating_point",
+         {{"mass_flow_kg_s", description.mass_flow}, {"pressure_pa", description.pressure}}},
         {"operating_matrices",
          "C = Phi C1, N = Phi^2 N2 + p Np; the quadratic problem (s^2 M + s (D + C) + K + N) q = f"},
         {"units",
@@ -237,9 +239,10 @@ void export_model(const Model& model, const System& system, const ExportDescript
           {"casing_reference_m",
            {model.casing_reference().x(), model.casing_reference().y(), model.casing_reference().z()}}}},
         {"damping",
-         {{"D", {{"rayleigh_alpha_per_s", model.rayleigh_alpha()},
-                 {"rayleigh_beta_s", model.rayleigh_beta()},
-                 {"bushing_dampers", !model.bushings().empty()}}},
+         {{"D",
+           {{"rayleigh_alpha_per_s", model.rayleigh_alpha()},
+            {"rayleigh_beta_s", model.rayleigh_beta()},
+            {"bushing_dampers", !model.bushings().empty()}}},
           {"modal", modal}}},
         {"inputs", inputs},
         {"outputs", outputs}};
