@@ -108,6 +108,7 @@ add_library(cmfm
   src/model/section.cpp
   src/model/tube_path.cpp
   src/model/tube_builder.cpp
+  src/model/element_lines.cpp
   src/elements/beam.cpp
   src/elements/truss.cpp
   src/elements/tube.cpp

@@ -256,10 +256,7 @@ int run_coriolis(const Common& common, const CoriolisArgs& args) {
            {"method", args.method},
            {"mode", mode},
            {"sensors", {sensors.names[0], sensors.names[1]}}};
-  out["mode_choice"] = {{"how", resolved.choice.how},
-                        {"label", resolved.label},
-                        {"undamped_frequency_hz", resolved.frequency_hz},
-                        {"doubts", resolved.choice.doubts}};
+  out["mode_choice"] = resolved_json(resolved);
   std::optional<PhaseResult> projected, sparse;
   std::vector<cmfm::CoriolisMode> projected_modes, sparse_modes;
   double projection_seconds = 0, sparse_seconds = 0;
@@ -635,12 +632,10 @@ int run_sweep(const Common& common, const SweepArgs& args) {
                   {"critical", critical},       {"resolution", resolution}};
     if (!by_flow)
       document["mass_flow_kg_s"] = density_sweep_flow.value_or(file.operating_point.mass_flow);
-    if (resolved)
-      document["mode_choice"] = {{"mode", resolved->mode},
-                                 {"how", resolved->choice.how},
-                                 {"label", resolved->label},
-                                 {"undamped_frequency_hz", resolved->frequency_hz},
-                                 {"doubts", resolved->choice.doubts}};
+    if (resolved) {
+      document["mode_choice"] = resolved_json(*resolved);
+      document["mode_choice"]["mode"] = resolved->mode;
+    }
     if (!degenerate_sweep_warning.empty())
       document["warnings"] = json::array({degenerate_sweep_warning});
     std::cout << json_text(document) << "\n";

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "cmfm/constants.hpp"
+#include "cmfm/model/element_lines.hpp"
 #include "output.hpp"
 #include "python_script.hpp"
 #include "stability_output.hpp"
@@ -45,6 +46,13 @@ cmfm::ModeChoice choose_reported(const Common& common, const std::string& specif
     std::fprintf(stderr, "warning: %s %s: %s\n", option.c_str(), specification.c_str(), doubt.c_str());
   }
   return choice;
+}
+
+json resolved_json(const ResolvedMode& resolved) {
+  return {{"how", resolved.choice.how},
+          {"label", resolved.label},
+          {"undamped_frequency_hz", resolved.frequency_hz},
+          {"doubts", resolved.choice.doubts}};
 }
 
 json choice_json(const cmfm::ModeChoice& choice, const cmfm::ModeIdentification& identification,
@@ -126,17 +134,9 @@ json shapes_plot_spec(const cmfm::ModelFile& file, const std::vector<cmfm::ModeS
   json nodes = json::array(), lines = json::array(), marks = json::array();
   for (const cmfm::Node& node : model.nodes())
     nodes.push_back(vector_json(node.position));
-  auto line = [&](std::size_t a, std::size_t b) { lines.push_back({a, b}); };
-  for (const auto& e : model.beams())
-    line(e.nodes[0], e.nodes[1]);
-  for (const auto& e : model.tubes())
-    line(e.beam.nodes[0], e.beam.nodes[1]);
-  for (const auto& e : model.trusses())
-    line(e.nodes[0], e.nodes[1]);
-  for (const auto& e : model.bushings())
-    line(e.nodes[0], e.nodes[1]);
-  for (const auto& e : model.rigid_links())
-    line(e.master, e.slave);
+  for (const cmfm::ElementLine& element : cmfm::element_lines(model))
+    if (element.second >= 0)
+      lines.push_back({element.first, element.second});
   for (const auto& actuator : model.actuators())
     marks.push_back({{"kind", "actuator"},
                      {"name", actuator.name},

@@ -55,6 +55,9 @@ ResolvedMode resolve_mode(const Common& common, const cmfm::ModelFile& file, con
                           const std::string& specification, const std::string& option,
                           const std::vector<std::string>& outputs, Progress& progress);
 
+/// The JSON of a resolved --mode: {"how", "label", "undamped_frequency_hz", "doubts"}.
+nlohmann::json resolved_json(const ResolvedMode& resolved);
+
 /// The JSON of a choice: {"index": 1-based, "how", "label", "frequency_hz", "doubts"}.
 nlohmann::json choice_json(const cmfm::ModeChoice& choice, const cmfm::ModeIdentification& identification,
                            const cmfm::ModalBasis& modes);

@@ -24,6 +24,7 @@
 #include "cmfm/modal/stability.hpp"
 #include "cmfm/modal/state_space.hpp"
 #include "cmfm/modal/undamped_modes.hpp"
+#include "cmfm/model/element_lines.hpp"
 #include "cmfm/model/material.hpp"
 #include "cmfm/model/model.hpp"
 #include "cmfm/model/operating_conditions.hpp"

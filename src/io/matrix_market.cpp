@@ -14,6 +14,7 @@
 #include "atomic_write.hpp"
 #include "cmfm/assembly/transducer_matrices.hpp"
 #include "cmfm/error.hpp"
+#include "cmfm/model/element_lines.hpp"
 
 namespace cmfm {
 
@@ -176,22 +177,10 @@ void export_model(const Model& model, const System& system, const ExportDescript
     write_file_atomically(temporary + "/named_points.csv", points.str());
     std::ostringstream elements;
     elements << "index,name,type,node_a,node_b\n";
-    std::size_t index = 0;
-    auto element = [&](const std::string& name, const char* type, std::size_t a, long b) {
-      elements << index++ << ',' << csv_field(name) << ',' << type << ',' << a << ',' << b << '\n';
-    };
-    for (const Beam& e : model.beams())
-      element(e.name, "beam", e.nodes[0], static_cast<long>(e.nodes[1]));
-    for (const Tube& e : model.tubes())
-      element(e.beam.name, "tube", e.beam.nodes[0], static_cast<long>(e.beam.nodes[1]));
-    for (const Truss& e : model.trusses())
-      element(e.name, "truss", e.nodes[0], static_cast<long>(e.nodes[1]));
-    for (const Bushing& e : model.bushings())
-      element(e.name, "bushing", e.nodes[0], static_cast<long>(e.nodes[1]));
-    for (const RigidLink& e : model.rigid_links())
-      element(e.name, "rigid_link", e.master, static_cast<long>(e.slave));
-    for (const RigidBody& e : model.rigid_bodies())
-      element(e.name, "rigid_body", e.node, -1);
+    const std::vector<ElementLine> lines = element_lines(model);
+    for (std::size_t i = 0; i < lines.size(); ++i)
+      elements << i << ',' << csv_field(lines[i].name) << ',' << element_type_name(lines[i].type) << ','
+               << lines[i].first << ',' << lines[i].second << '\n';
     write_file_atomically(temporary + "/elements.csv", elements.str());
     write_matrix_market(transducers.input_free, temporary + "/B.mtx");
     write_matrix_market(transducers.input_casing, temporary + "/B12.mtx");

@@ -11,20 +11,14 @@
 #include "cmfm/constants.hpp"
 #include "cmfm/error.hpp"
 #include "cmfm/io/atomic_file.hpp"
+#include "cmfm/model/element_lines.hpp"
 
 namespace cmfm {
 
 namespace {
 
-enum ElementKind {
-  beam = 0,
-  tube = 1,
-  truss = 2,
-  bushing = 3,
-  rigid_link = 4,
-  tube_surface = 5,
-  rigid_body = 6
-};
+/// The cell kind of the tube surfaces, after the ElementType numbers (element_lines.hpp).
+constexpr int kTubeSurface = 5;
 
 /// VTK cell types (vtkCellType.h).
 constexpr int kVtkVertex = 1, kVtkLine = 3, kVtkQuad = 9;
@@ -58,21 +52,13 @@ Grid build_grid(const Model& model, const VtuOptions& options) {
     grid.positions.push_back(nodes[i].position);
     grid.point_node.push_back(i);
   }
-  auto line = [&](const std::array<std::size_t, 2>& ends, int kind) {
-    grid.add_cell({ends[0], ends[1]}, kVtkLine, kind);
-  };
-  for (const Beam& element : model.beams())
-    line(element.nodes, beam);
-  for (const Tube& element : model.tubes())
-    line(element.beam.nodes, tube);
-  for (const Truss& element : model.trusses())
-    line(element.nodes, truss);
-  for (const Bushing& element : model.bushings())
-    line(element.nodes, bushing);
-  for (const RigidLink& link : model.rigid_links())
-    line({link.master, link.slave}, rigid_link);
-  for (const RigidBody& body : model.rigid_bodies())
-    grid.add_cell({body.node}, kVtkVertex, rigid_body);
+  for (const ElementLine& line : element_lines(model)) {
+    if (line.second < 0)
+      grid.add_cell({line.first}, kVtkVertex, static_cast<int>(line.type));
+    else
+      grid.add_cell({line.first, static_cast<std::size_t>(line.second)}, kVtkLine,
+                    static_cast<int>(line.type));
+  }
   if (!options.surfaces)
     return grid;
   // The outer surface of every circular tube or beam: a ring at each end, quadrilaterals between.
@@ -94,7 +80,7 @@ Grid build_grid(const Model& model, const VtuOptions& options) {
     }
     for (std::size_t k = 0; k < ring; ++k) {
       const std::size_t next = (k + 1) % ring;
-      grid.add_cell({base + k, base + next, base + ring + next, base + ring + k}, kVtkQuad, tube_surface);
+      grid.add_cell({base + k, base + next, base + ring + next, base + ring + k}, kVtkQuad, kTubeSurface);
     }
   };
   for (const Tube& element : model.tubes())

@@ -19,8 +19,13 @@ namespace {
 
 using detail::format_number;
 
-bool moving(const DofMap& dofs, std::size_t node) {
-  return dofs.kind(node) == DofMap::NodeKind::independent || dofs.kind(node) == DofMap::NodeKind::slave;
+/// The independent and slave nodes: those that move in a mode.
+std::vector<std::size_t> moving_nodes(const DofMap& dofs) {
+  std::vector<std::size_t> nodes;
+  for (std::size_t node = 0; node < dofs.node_count(); ++node)
+    if (dofs.kind(node) == DofMap::NodeKind::independent || dofs.kind(node) == DofMap::NodeKind::slave)
+      nodes.push_back(node);
+  return nodes;
 }
 
 /// Nodes by position, to find the node at a point to within `tolerance` (a grid of cells of that
@@ -146,10 +151,7 @@ std::string MirrorPlane::describe() const {
 
 ModelSymmetry model_symmetry(const Model& model, const System& system) {
   ModelSymmetry symmetry;
-  std::vector<std::size_t> nodes;
-  for (std::size_t node = 0; node < system.dofs.node_count(); ++node)
-    if (moving(system.dofs, node))
-      nodes.push_back(node);
+  const std::vector<std::size_t> nodes = moving_nodes(system.dofs);
   if (nodes.size() < 2)
     return symmetry;
   Vector3 centroid = Vector3::Zero();
@@ -272,16 +274,13 @@ ModeIdentification identify_modes(const Model& model, const System& system,
     }
   }
 
+  const std::vector<std::size_t> nodes = moving_nodes(system.dofs);
   for (int j = 0; j < count; ++j) {
     ModeIdentity mode;
     mode.input_participation = participation.col(j);
     mode.output_observation = observation.col(j);
     const Eigen::MatrixXd motion =
         node_motion(system, modes.shapes.col(j).cast<std::complex<double>>()).real();
-    std::vector<std::size_t> nodes;
-    for (std::size_t node = 0; node < system.dofs.node_count(); ++node)
-      if (moving(system.dofs, node))
-        nodes.push_back(node);
     if (identification.symmetry.plane_normal) {
       double normal = 0, total = 0;
       for (std::size_t node : nodes) {
